@@ -1,0 +1,6 @@
+# The DEM core: depends on Eigen (and OpenMP for the contact loops) only.
+file(GLOB_RECURSE DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(dem STATIC ${DEM_SOURCES})
+target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+demcal_warnings(dem)

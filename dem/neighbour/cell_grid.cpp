@@ -1,0 +1,98 @@
+#include "dem/neighbour/cell_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace demcal::dem {
+
+void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double>& radius,
+                          const std::vector<int>& body, double skin,
+                          std::vector<std::pair<int, int>>& out) {
+  out.clear();
+  const int n = static_cast<int>(pos.size());
+  if (n < 2) return;
+  Vec3 lo = pos[0], hi = pos[0];
+  double r_max = 0;
+  for (int i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(pos[i]);
+    hi = hi.cwiseMax(pos[i]);
+    r_max = std::max(r_max, radius[i]);
+  }
+  double h = 2.0 * r_max + skin;
+  // Cap the cell count at a few per sphere: far-flung spheres make cells coarser, not more.
+  const double max_cells = 8.0 * n + 4096.0;
+  auto dims = [&](double cell) {
+    Vec3 d = ((hi - lo) / cell).array().floor() + 1.0;
+    return d;
+  };
+  Vec3 d = dims(h);
+  while (d.x() * d.y() * d.z() > max_cells) {
+    h *= 1.25;
+    d = dims(h);
+  }
+  const int nx = static_cast<int>(d.x()), ny = static_cast<int>(d.y()), nz = static_cast<int>(d.z());
+  const int n_cells = nx * ny * nz;
+  const double inv_h = 1.0 / h;
+
+  cell_of_.resize(n);
+  cell_start_.assign(n_cells + 1, 0);
+  cell_items_.resize(n);
+  auto coord = [&](const Vec3& p, int& cx, int& cy, int& cz) {
+    cx = std::min(nx - 1, static_cast<int>((p.x() - lo.x()) * inv_h));
+    cy = std::min(ny - 1, static_cast<int>((p.y() - lo.y()) * inv_h));
+    cz = std::min(nz - 1, static_cast<int>((p.z() - lo.z()) * inv_h));
+  };
+  for (int i = 0; i < n; ++i) {
+    int cx, cy, cz;
+    coord(pos[i], cx, cy, cz);
+    cell_of_[i] = (cz * ny + cy) * nx + cx;
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (int c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  {
+    // Fill cells in index order, so each cell lists its spheres ascending.
+    std::vector<int>& cursor = cursor_;
+    cursor.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (int i = 0; i < n; ++i) cell_items_[cursor[cell_of_[i]]++] = i;
+  }
+
+  std::vector<int>& row = row_;
+  for (int i = 0; i < n; ++i) {
+    int cx, cy, cz;
+    coord(pos[i], cx, cy, cz);
+    row.clear();
+    for (int z = std::max(0, cz - 1); z <= std::min(nz - 1, cz + 1); ++z) {
+      for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y) {
+        for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
+          const int c = (z * ny + y) * nx + x;
+          for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+            const int j = cell_items_[k];
+            if (j <= i || body[j] == body[i]) continue;
+            const double cut = radius[i] + radius[j] + skin;
+            if ((pos[i] - pos[j]).squaredNorm() < cut * cut) row.push_back(j);
+          }
+        }
+      }
+    }
+    std::sort(row.begin(), row.end());
+    for (int j : row) out.emplace_back(i, j);
+  }
+}
+
+std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& pos,
+                                                   const std::vector<double>& radius,
+                                                   const std::vector<int>& body, double skin) {
+  std::vector<std::pair<int, int>> out;
+  const int n = static_cast<int>(pos.size());
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      if (body[i] == body[j]) continue;
+      const double cut = radius[i] + radius[j] + skin;
+      if ((pos[i] - pos[j]).squaredNorm() < cut * cut) out.emplace_back(i, j);
+    }
+  }
+  return out;
+}
+
+}  // namespace demcal::dem

@@ -1,0 +1,293 @@
+// Runs the angle-of-repose test as the paper set it up (section 3, Figure 7): see
+// repose_test.h for the protocol. Everything random (sizes, orientations, insertion) comes from
+// one Rng seeded by def.seed, drawn in a fixed order, so a seed fixes the initial state exactly.
+#include "dem/scenarios/repose_test.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <unordered_map>
+
+#include "dem/errors.h"
+#include "dem/random.h"
+
+namespace demcal::dem {
+
+namespace {
+
+struct Seed {
+  int entry;
+  double scale;
+};
+
+/// Spatial hash of placed bounding spheres for the insertion's overlap test.
+class InsertionHash {
+ public:
+  explicit InsertionHash(double cell) : cell_(cell) {}
+  bool overlaps(const Vec3& p, double r, double gap) const {
+    const auto [cx, cy, cz] = key(p);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          auto it = cells_.find(pack(cx + dx, cy + dy, cz + dz));
+          if (it == cells_.end()) continue;
+          for (int k : it->second) {
+            const double reach = r + radius_[k] + gap;
+            if ((centre_[k] - p).squaredNorm() < reach * reach) return true;
+          }
+        }
+    return false;
+  }
+  void add(const Vec3& p, double r) {
+    const auto [cx, cy, cz] = key(p);
+    cells_[pack(cx, cy, cz)].push_back(static_cast<int>(centre_.size()));
+    centre_.push_back(p);
+    radius_.push_back(r);
+  }
+
+ private:
+  std::tuple<long, long, long> key(const Vec3& p) const {
+    return {static_cast<long>(std::floor(p.x() / cell_)), static_cast<long>(std::floor(p.y() / cell_)),
+            static_cast<long>(std::floor(p.z() / cell_))};
+  }
+  static long long pack(long x, long y, long z) {
+    return ((x + 1048576LL) << 42) | ((y + 1048576LL) << 21) | (z + 1048576LL);
+  }
+  double cell_;
+  std::unordered_map<long long, std::vector<int>> cells_;
+  std::vector<Vec3> centre_;
+  std::vector<double> radius_;
+};
+
+double plate_z() { return 0.0; }
+
+}  // namespace
+
+std::vector<BodyDef> insert_population(const ReposeTestDef& def) {
+  Rng rng(def.seed);
+  // 1. Sizes, drawn per species in population order.
+  std::vector<Seed> seeds;
+  double solid_volume = 0, r_bound_max = 0;
+  for (int e = 0; e < static_cast<int>(def.population.size()); ++e) {
+    const PopulationEntry& pe = def.population[e];
+    for (int k = 0; k < pe.count; ++k) {
+      double z = 0;
+      if (pe.volume_std_fraction > 0) {
+        do {
+          z = rng.normal();
+        } while (std::abs(z) > 3.0);
+      }
+      const double v_rel = std::max(0.05, 1.0 + pe.volume_std_fraction * z);
+      const double s = std::cbrt(v_rel);
+      seeds.push_back({e, s});
+      solid_volume += pe.shape.volume * v_rel;
+      r_bound_max = std::max(r_bound_max, s * pe.shape.bounding_radius());
+    }
+  }
+  // 2. Insertion order: a shuffle (Fisher–Yates), so mixtures start mixed.
+  for (int k = static_cast<int>(seeds.size()) - 1; k > 0; --k) {
+    const int j = static_cast<int>(rng.uniform() * (k + 1));
+    std::swap(seeds[k], seeds[std::min(j, k)]);
+  }
+  // 3. Region and random sequential addition.
+  const double gap = 0.02 * r_bound_max;
+  double area, top_limit;
+  if (def.container == ContainerKind::kCylinder) {
+    const double R = 0.5 * def.tube_inner_diameter;
+    area = kPi * R * R;
+    top_limit = def.tube_height;
+  } else {
+    area = def.box_size.x() * def.box_size.y();
+    top_limit = def.box_size.z();
+  }
+  double top = std::min(top_limit, plate_z() + solid_volume / (def.fill_fraction * area));
+  InsertionHash hash(2.0 * r_bound_max + gap);
+  std::vector<BodyDef> bodies;
+  bodies.reserve(seeds.size());
+  const int max_tries = 2000;
+  for (const Seed& sd : seeds) {
+    const PopulationEntry& pe = def.population[sd.entry];
+    const double rb = sd.scale * pe.shape.bounding_radius();
+    bool placed = false;
+    for (int attempt = 0; attempt < 4 * max_tries && !placed; ++attempt) {
+      if (attempt > 0 && attempt % max_tries == 0) {
+        top = std::min(top_limit, top * 1.15);  // the column is too full: let it grow
+      }
+      Vec3 p;
+      if (def.container == ContainerKind::kCylinder) {
+        const double R = 0.5 * def.tube_inner_diameter - rb - gap;
+        if (R <= 0) break;
+        const double rho = R * std::sqrt(rng.uniform()), phi = 2 * kPi * rng.uniform();
+        p = Vec3(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(plate_z() + rb + gap, top - rb));
+      } else {
+        p = Vec3(rng.uniform(rb + gap, def.box_size.x() - rb - gap),
+                 rng.uniform(rb + gap, def.box_size.y() - rb - gap),
+                 rng.uniform(plate_z() + rb + gap, top - rb));
+      }
+      if (hash.overlaps(p, rb, gap)) continue;
+      hash.add(p, rb);
+      const MaterialDef& mat =
+          def.world.materials[def.world.species[pe.species].material];
+      bodies.push_back(make_body(pe.shape, pe.species, sd.scale, mat.density, p, rng.rotation()));
+      placed = true;
+    }
+    if (!placed) {
+      std::ostringstream msg;
+      msg << "could not place seed " << bodies.size() + 1 << " of " << seeds.size()
+          << " without overlap in the container; lower the seed count or container.fill_fraction";
+      throw SimulationError(msg.str());
+    }
+  }
+  return bodies;
+}
+
+ReposeTestResult run_repose_test(const ReposeTestDef& def,
+                                 const std::function<void(const Progress&)>& progress,
+                                 const std::atomic<bool>* stop) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+
+  WorldDef wd = def.world;
+  WallDef plate;
+  plate.name = "plate";
+  plate.kind = WallKind::kPlane;
+  plate.material = def.plate_material;
+  plate.origin = Vec3(0, 0, plate_z());
+  wd.walls.insert(wd.walls.begin(), plate);
+  std::string lifted;
+  if (def.container == ContainerKind::kCylinder) {
+    WallDef tube;
+    tube.name = "tube";
+    tube.kind = WallKind::kCylinderTube;
+    tube.material = def.container_material;
+    tube.origin = Vec3(0, 0, plate_z());
+    tube.radius = 0.5 * def.tube_inner_diameter;
+    tube.height = def.tube_height;
+    wd.walls.push_back(tube);
+    lifted = "tube";
+  } else {
+    // The box stands on the plate, which is its floor; its +x side is the baffle.
+    std::vector<WallDef> box = make_box_walls(Vec3(0, 0, plate_z()), def.box_size,
+                                              def.container_material, 1);
+    wd.walls.insert(wd.walls.end(), box.begin() + 1, box.end());
+    lifted = "baffle";
+  }
+
+  World world(wd);
+  for (const BodyDef& b : insert_population(def)) world.add_body(b);
+  world.finalize();
+  world.set_stop_flag(stop);
+  const int plate_k = world.wall_index("plate");
+  const int lift_k = world.wall_index(lifted);
+
+  ReposeTestResult res;
+  res.n_bodies = world.n_bodies();
+  res.n_subs = world.n_subs();
+  res.dt = world.dt();
+  res.rayleigh_time = world.rayleigh_time();
+  res.threads = wd.threads;
+
+  double d_max = 0;
+  for (int s = 0; s < world.n_subs(); ++s) d_max = std::max(d_max, 2 * world.sub_radius(s));
+
+  const auto sample_every =
+      std::max<std::int64_t>(1, std::llround(def.sample_interval_s / world.dt()));
+  int phase = 0;
+  double rest_since = -1;
+  auto max_speed = [&] {
+    double v2 = 0;
+    for (int b = 0; b < world.n_bodies(); ++b) v2 = std::max(v2, world.velocity(b).squaredNorm());
+    return std::sqrt(v2);
+  };
+  auto highest_top = [&] {
+    double z = -1e300;
+    for (int s = 0; s < world.n_subs(); ++s) z = std::max(z, world.sub_position(s).z() + world.sub_radius(s));
+    return z;
+  };
+  auto record = [&](double v_max) {
+    TimeSample ts{};
+    ts.t = world.time();
+    ts.phase = phase;
+    ts.wall_z = world.wall(lift_k).displacement.z();
+    ts.plate_contacts = world.bodies_touching_wall(plate_k);
+    ts.contacts = world.n_touching_pairs();
+    double ke_t = 0, ke_r = 0, pe = 0;
+    for (int b = 0; b < world.n_bodies(); ++b) {
+      ke_t += 0.5 * world.mass(b) * world.velocity(b).squaredNorm();
+      pe += world.mass(b) * 9.81 * (world.position(b).z() - plate_z());
+    }
+    const Energies e = world.energies();
+    ke_r = e.kinetic_rotation;
+    ts.ke_trans = ke_t;
+    ts.ke_rot = ke_r;
+    ts.pe = pe;
+    ts.max_speed = v_max;
+    res.series.push_back(ts);
+  };
+
+  record(max_speed());
+  double next_progress = 1.0;
+  while (world.time() < def.max_time_s) {
+    world.step();
+    if (world.steps() % sample_every != 0) continue;
+    if (world.stop_requested()) throw Cancelled();
+    const double v_max = max_speed();
+    const double t = world.time();
+    if (phase == 0) {
+      if ((t >= def.settle_min_s && v_max < def.settle_speed) || t >= def.settle_max_s) {
+        phase = 1;
+        res.settle_end_s = t;
+        world.wall(lift_k).velocity = Vec3(0, 0, def.lift_speed);
+      }
+    } else if (phase == 1) {
+      if (world.wall(lift_k).displacement.z() > highest_top() + d_max) {
+        phase = 2;
+        res.lift_end_s = t;
+        world.wall(lift_k).velocity = Vec3::Zero();
+      }
+    }
+    if (phase == 2) {
+      if (v_max < def.rest_speed) {
+        if (rest_since < 0) rest_since = t;
+      } else {
+        rest_since = -1;
+      }
+    }
+    record(v_max);
+    if (progress && elapsed() >= next_progress) {
+      next_progress = elapsed() + 1.0;
+      progress({t, def.max_time_s, phase, world.steps(), elapsed()});
+    }
+    if (phase == 2 && rest_since >= 0 && t - rest_since >= def.rest_window_s) {
+      res.settled = true;
+      break;
+    }
+  }
+
+  res.steps = world.steps();
+  res.rebuilds = world.rebuilds();
+  res.simulated_s = world.time();
+  res.wall_s = elapsed();
+  res.sub_sphere_steps_per_s = res.wall_s > 0 ? double(res.n_subs) * res.steps / res.wall_s : 0;
+  res.state_hash = world.state_hash();
+  for (int s = 0; s < world.n_subs(); ++s) {
+    res.pile.center.push_back(world.sub_position(s));
+    res.pile.radius.push_back(world.sub_radius(s));
+    res.pile.body.push_back(world.sub_body(s));
+    res.points.position.push_back(world.sub_position(s));
+    res.points.radius.push_back(world.sub_radius(s));
+    res.points.body.push_back(world.sub_body(s));
+    res.points.species.push_back(world.species_of(world.sub_body(s)));
+    res.points.velocity.push_back(world.velocity(world.sub_body(s)));
+  }
+  ReposeSettings rs;
+  rs.plate_z = plate_z();
+  res.measurement = measure_repose(res.pile, rs);
+  if (progress) progress({world.time(), def.max_time_s, phase, world.steps(), elapsed()});
+  return res;
+}
+
+}  // namespace demcal::dem

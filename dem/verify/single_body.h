@@ -1,0 +1,29 @@
+// Small worlds for the verification checks: one material, one species, optional walls.
+#pragma once
+
+#include "dem/world.h"
+
+namespace demcal::dem::verify {
+
+struct TestMaterial {
+  double E, nu, rho;  ///< (unit: Pa, dimensionless, kg/m^3)
+};
+
+/// World with one particle material (index 0), one rigid wall material (index 1), one species,
+/// the given interaction for pairs and walls, and the given walls (material set to 1).
+WorldDef test_world(const TestMaterial& m, const InteractionDef& inter, std::vector<WallDef> walls,
+                    double rayleigh_fraction, const Vec3& gravity);
+
+WallDef floor_plane();
+
+/// Effective Young's modulus against a rigid wall, E/(1−ν²), and between two equal spheres.
+double E_star_wall(const TestMaterial& m);
+double E_star_pair(const TestMaterial& m);
+
+/// Hertz impact closed forms (Johnson 1985; VERIFY.md §3).
+struct HertzImpact {
+  double delta_max, F_max, t_c;
+};
+HertzImpact hertz_impact(double E_star, double R_star, double m_star, double v);
+
+}  // namespace demcal::dem::verify

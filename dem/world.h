@@ -1,0 +1,192 @@
+// The DEM world: rigid bodies made of sub-spheres (a sphere is a body of one), walls, the
+// contact law, and the step pipeline.
+//
+// Guarantees
+//  - SI units throughout; the time step is never above the Rayleigh time of the smallest
+//    sub-sphere (the critical step): a larger one is refused with a SimulationError at creation.
+//  - One step is allocation-free except when the Verlet list is rebuilt and outgrows its
+//    capacity (reserved generously at creation).
+//  - Determinism: for the same WorldDef, bodies and inputs the state after n steps is
+//    bit-identical for ANY thread count. Threads only compute per-contact results into the
+//    contact's own slot; forces are then summed onto bodies serially in contact order, which is
+//    creation order of the sorted (i, j) pair list. See docs/architecture.md.
+//
+// Step pipeline (World::step): half kick → drift (positions, orientations, sub-sphere
+// positions, walls) → neighbour list update if any sub-sphere moved more than skin/2 →
+// pair contacts → wall contacts → sum onto bodies (+ gravity) → half kick.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/contact/geometry.h"
+#include "dem/material.h"
+#include "dem/math.h"
+#include "dem/neighbour/cell_grid.h"
+#include "dem/walls/wall.h"
+
+namespace demcal::dem {
+
+struct SpeciesDef {
+  std::string name;
+  int material = 0;  ///< index into WorldDef::materials
+};
+
+/// Symmetric interaction table: species × species, and species × wall material.
+struct InteractionTable {
+  int n_species = 0;
+  int n_materials = 0;
+  std::vector<InteractionDef> pair;  ///< n_species² entries, symmetric
+  std::vector<InteractionDef> wall;  ///< n_species × n_materials entries
+
+  void resize(int species, int materials);
+  void set_pair(int a, int b, const InteractionDef& d);
+  void set_wall(int species, int material, const InteractionDef& d);
+  const InteractionDef& get_pair(int a, int b) const { return pair[a * n_species + b]; }
+  const InteractionDef& get_wall(int s, int m) const { return wall[s * n_materials + m]; }
+};
+
+struct WorldDef {
+  std::vector<MaterialDef> materials;
+  std::vector<SpeciesDef> species;
+  InteractionTable interactions;
+  std::vector<WallDef> walls;
+  Vec3 gravity = Vec3(0, 0, -9.81);  ///< (unit: m/s^2)
+  double rayleigh_fraction = 0.2;    ///< dt = fraction × T_R when dt is 0 (unit: dimensionless)
+  double dt = 0;                     ///< explicit time step, 0 = from rayleigh_fraction (unit: s)
+  double skin = 0;                   ///< Verlet skin, 0 = half the smallest sub-sphere radius (unit: m)
+  LeverArm lever_arm = LeverArm::kCentreOfMass;
+  int threads = 1;
+};
+
+/// A rigid body about to be added: sub-spheres in the body frame, centred on the centre of mass,
+/// whose axes are the principal axes.
+struct BodyDef {
+  int species = 0;
+  Vec3 position = Vec3::Zero();               ///< centre of mass (unit: m)
+  Quat orientation = Quat::Identity();
+  Vec3 velocity = Vec3::Zero();               ///< (unit: m/s)
+  Vec3 omega = Vec3::Zero();                  ///< angular velocity, world frame (unit: rad/s)
+  std::vector<Vec3> offsets{Vec3::Zero()};    ///< sub-sphere centres, body frame (unit: m)
+  std::vector<double> radii;                  ///< sub-sphere radii (unit: m)
+  double mass = 0;                            ///< (unit: kg)
+  Vec3 inertia = Vec3::Zero();                ///< principal moments (unit: kg m^2)
+};
+
+/// A solid sphere as a body: m = ρ 4/3 π r³, I = 2/5 m r².
+BodyDef sphere_body(int species, double radius, double density, const Vec3& position);
+
+struct Energies {
+  double kinetic_translation = 0;  ///< (unit: J)
+  double kinetic_rotation = 0;     ///< (unit: J)
+  double potential = 0;            ///< gravity, relative to z = 0 (unit: J)
+  double elastic = 0;              ///< Hertz energy stored in contacts (unit: J)
+};
+
+class World {
+ public:
+  explicit World(WorldDef def);
+
+  int add_body(const BodyDef& b);
+  /// Sizes all buffers, computes the time step (throws SimulationError above the critical
+  /// step) and the first forces. Bodies cannot be added afterwards.
+  void finalize();
+
+  void step();
+  void run(double duration);
+
+  // --- read access (hot arrays, index = body or sub-sphere) ---
+  int n_bodies() const { return static_cast<int>(x_.size()); }
+  int n_subs() const { return static_cast<int>(sub_body_.size()); }
+  double time() const { return time_; }
+  double dt() const { return dt_; }
+  double rayleigh_time() const { return rayleigh_time_; }
+  std::int64_t steps() const { return steps_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  const Vec3& position(int b) const { return x_[b]; }
+  const Vec3& velocity(int b) const { return v_[b]; }
+  const Vec3& omega(int b) const { return w_[b]; }
+  const Quat& orientation(int b) const { return q_[b]; }
+  const Vec3& force(int b) const { return f_[b]; }
+  double mass(int b) const { return m_[b]; }
+  int species_of(int b) const { return species_[b]; }
+  int sub_begin(int b) const { return sub_begin_[b]; }
+  int sub_count(int b) const { return sub_begin_[b + 1] - sub_begin_[b]; }
+  const Vec3& sub_position(int s) const { return sub_x_[s]; }
+  double sub_radius(int s) const { return sub_r_[s]; }
+  int sub_body(int s) const { return sub_body_[s]; }
+  Wall& wall(int k) { return walls_[k]; }
+  const Wall& wall(int k) const { return walls_[k]; }
+  int n_walls() const { return static_cast<int>(walls_.size()); }
+  int wall_index(const std::string& name) const;  ///< −1 if absent
+  /// Number of bodies with at least one sub-sphere touching wall k.
+  int bodies_touching_wall(int k) const;
+  int n_touching_pairs() const;
+  Energies energies() const;
+  /// FNV-1a hash of every body's position, velocity, angular momentum and orientation bits.
+  std::uint64_t state_hash() const;
+
+  // --- write access for scenarios and tests ---
+  void set_velocity(int b, const Vec3& v) { v_[b] = v; }
+  void set_omega(int b, const Vec3& w);
+  void set_gravity(const Vec3& g) { def_.gravity = g; }
+  /// Raised by another thread to stop a long run; checked by scenario loops.
+  void set_stop_flag(const std::atomic<bool>* flag) { stop_ = flag; }
+  bool stop_requested() const { return stop_ && stop_->load(std::memory_order_relaxed); }
+
+  const WorldDef& def() const { return def_; }
+
+ private:
+  struct PairContact {       // 104 bytes: indices, history, results
+    int i, j;                // sub-sphere indices, i < j
+    ContactHistory hist;     // carried across steps and list rebuilds
+    Vec3 force;              // on body of i (unit: N)
+    Vec3 torque_i, torque_j; // about the bodies' centres of mass (unit: N m)
+    bool touching;
+  };
+
+  void drift_and_update_subs();
+  void update_neighbours();
+  void pair_forces();
+  void wall_forces();
+  void sum_forces();
+  void half_kick();
+  void update_omega(int b);
+  void compute_time_step();
+
+  WorldDef def_;
+  std::vector<ContactConstants> pair_constants_;  // n_species²
+  std::vector<ContactConstants> wall_constants_;  // n_species × n_walls (wall's material)
+  std::vector<Wall> walls_;
+
+  // Body state (hot).
+  std::vector<Vec3> x_, v_, w_, L_, f_, tau_;
+  std::vector<Quat> q_;
+  std::vector<double> m_, inv_m_;
+  std::vector<Vec3> I_, inv_I_;  // principal moments and inverses
+  std::vector<double> inv_I_min_, I_mean_;
+  std::vector<int> species_, sub_begin_{0};
+  std::vector<char> single_sphere_;  // body is one sphere at its centre of mass
+
+  // Sub-sphere state (hot).
+  std::vector<int> sub_body_;
+  std::vector<double> sub_r_;
+  std::vector<Vec3> sub_offset_, sub_x_, sub_x_built_;
+
+  // Contacts.
+  std::vector<PairContact> pairs_, pairs_scratch_;
+  std::vector<std::pair<int, int>> candidates_;
+  CellGrid grid_;
+  std::vector<ContactHistory> wall_hist_;  // n_subs × n_walls
+  std::vector<Vec3> wall_force_, wall_torque_;  // per sub-sphere, summed over walls
+  std::vector<std::uint32_t> wall_touch_;       // per sub-sphere, bit k = touches wall k
+
+  double time_ = 0, dt_ = 0, rayleigh_time_ = 0, skin_ = 0;
+  std::int64_t steps_ = 0, rebuilds_ = 0;
+  bool finalized_ = false;
+  const std::atomic<bool>* stop_ = nullptr;
+};
+
+}  // namespace demcal::dem

@@ -1,0 +1,26 @@
+// Subcommands of the demcal binary; each returns the process exit code
+// (0 success, 1 failure of the run or a failed check, 2 bad input).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace demcal::cli {
+
+struct SimulateOptions {
+  std::string job_path;
+  std::string out_dir;
+  int threads = 1;
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+int run_simulate(const SimulateOptions& o);
+
+struct VerifyOptions {
+  bool json = false;
+  std::string filter;
+  int threads = 1;
+};
+int run_verify(const VerifyOptions& o);
+
+}  // namespace demcal::cli

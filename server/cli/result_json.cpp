@@ -1,0 +1,103 @@
+#include "server/cli/result_json.h"
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace demcal::cli {
+
+using nlohmann::json;
+using dem::kDegPerRad;
+
+namespace {
+
+constexpr double kMmPerM = 1e3;  // mm per m
+
+json flank_json(const dem::FlankFit& f) {
+  return {{"ok", f.ok},
+          {"angle_deg", f.angle * kDegPerRad},
+          {"angle_stderr_deg", f.angle_stderr * kDegPerRad},
+          {"slope", f.slope},
+          {"intercept_mm", f.intercept * kMmPerM},
+          {"r2", f.r2},
+          {"n_points", f.n_points},
+          {"from_mm", f.s_from * kMmPerM},
+          {"to_mm", f.s_to * kMmPerM}};
+}
+
+}  // namespace
+
+json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r) {
+  const dem::ReposeMeasurement& m = r.measurement;
+  json j;
+  j["name"] = job.name;
+  j["scenario"] = job.scenario;
+  j["seed"] = job.def.seed;
+  j["angle_deg"] = m.angle * kDegPerRad;
+  j["angle_x_deg"] = m.angle_x * kDegPerRad;
+  j["angle_y_deg"] = m.angle_y * kDegPerRad;
+  j["angle_stderr_deg"] = m.angle_stderr * kDegPerRad;
+  j["angle_fallback_to_cone"] = m.fallback;
+  j["cone_angle_deg"] = m.cone_angle * kDegPerRad;
+  j["cone_angle_stderr_deg"] = m.cone_angle_stderr * kDegPerRad;
+  j["pile_height_mm"] = m.height * kMmPerM;
+  j["pile_diameter_mm"] = m.base_diameter * kMmPerM;
+  j["flanks"] = {{"x_view_left", flank_json(m.along_x.left)},
+                 {"x_view_right", flank_json(m.along_x.right)},
+                 {"y_view_left", flank_json(m.along_y.left)},
+                 {"y_view_right", flank_json(m.along_y.right)}};
+  j["n_particles"] = r.n_bodies;
+  j["n_sub_spheres"] = r.n_subs;
+  j["dt_s"] = r.dt;
+  j["rayleigh_time_s"] = r.rayleigh_time;
+  j["stiffness_scale"] = job.stiffness_scale;
+  j["steps"] = r.steps;
+  j["neighbour_rebuilds"] = r.rebuilds;
+  j["simulated_s"] = r.simulated_s;
+  j["settle_end_s"] = r.settle_end_s;
+  j["lift_end_s"] = r.lift_end_s;
+  j["settled"] = r.settled;
+  j["wall_s"] = r.wall_s;
+  j["threads"] = r.threads;
+  j["sub_sphere_steps_per_s"] = r.sub_sphere_steps_per_s;
+  char hash[32];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(r.state_hash));
+  j["state_hash"] = hash;
+  return j;
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r) {
+  std::ofstream out(path);
+  out << "t_s,phase,lifted_wall_z_mm,plate_contacts,contacts,ke_translation_j,ke_rotation_j,"
+         "potential_j,max_speed_m_s\n";
+  char line[256];
+  for (const dem::TimeSample& s : r.series) {
+    std::snprintf(line, sizeof line, "%.6f,%d,%.4f,%d,%d,%.9e,%.9e,%.9e,%.6e\n", s.t, s.phase,
+                  s.wall_z * kMmPerM, s.plate_contacts, s.contacts, s.ke_trans, s.ke_rot, s.pe,
+                  s.max_speed);
+    out << line;
+  }
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMeasurement& m) {
+  std::ofstream out(path);
+  out << "view,s_mm,h_mm\n";
+  char line[96];
+  for (const auto* view : {&m.along_x, &m.along_y}) {
+    const char* name = view == &m.along_x ? "x" : "y";
+    for (size_t k = 0; k < view->s.size(); ++k) {
+      std::snprintf(line, sizeof line, "%s,%.4f,%.4f\n", name, view->s[k] * kMmPerM, view->h[k] * kMmPerM);
+      out << line;
+    }
+  }
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+}  // namespace demcal::cli

@@ -1,0 +1,20 @@
+// Result files of an angle-of-repose test: result.json (mm and degrees), timeseries.csv,
+// silhouette.csv. Shared by the CLI and, later, the service.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "calibrate/io/simulate_job.h"
+#include "dem/scenarios/repose_test.h"
+
+namespace demcal::cli {
+
+nlohmann::json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r);
+void write_text(const std::filesystem::path& path, const std::string& text);
+void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r);
+void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMeasurement& m);
+
+}  // namespace demcal::cli

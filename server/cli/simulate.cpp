@@ -1,0 +1,88 @@
+// demcal simulate JOB.json --out DIR: one angle-of-repose test, with progress on stderr.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "calibrate/io/json_reader.h"
+#include "calibrate/io/simulate_job.h"
+#include "server/cli/commands.h"
+#include "server/cli/result_json.h"
+
+namespace demcal::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const char* phase_name(int p) { return p == 0 ? "settle" : p == 1 ? "lift" : "rest"; }
+
+}  // namespace
+
+int run_simulate(const SimulateOptions& o) {
+  json doc;
+  {
+    std::ifstream in(o.job_path);
+    doc = json::parse(in, nullptr, false);
+    if (doc.is_discarded()) {
+      std::cerr << "error: " << o.job_path << ": not valid JSON\n";
+      return 2;
+    }
+  }
+  io::SimulateJob job;
+  try {
+    for (const std::string& s : o.sets) io::apply_override(doc, s);
+    job = io::parse_simulate_job(doc);
+  } catch (const InputError& e) {
+    std::cerr << "error: " << o.job_path << ": " << e.field << ": " << e.rule << "\n";
+    return 2;
+  }
+  job.def.world.threads = o.threads;
+
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (ec) {
+    std::cerr << "error: cannot create " << o.out_dir << ": " << ec.message() << "\n";
+    return 2;
+  }
+
+  auto progress = [&](const dem::Progress& p) {
+    if (o.quiet) return;
+    const double rate = p.wall_s > 0 ? p.t / p.wall_s : 0;  // simulated s per wall s
+    const double eta = rate > 0 ? (p.t_max - p.t) / rate : 0;
+    std::fprintf(stderr, "\r[%s] t = %.3f s  steps = %lld  %.0f steps/s  ETA <= %.0f s   ",
+                 phase_name(p.phase), p.t, static_cast<long long>(p.steps),
+                 p.wall_s > 0 ? p.steps / p.wall_s : 0.0, eta);
+    std::fflush(stderr);
+  };
+
+  dem::ReposeTestResult r;
+  try {
+    r = dem::run_repose_test(job.def, progress);
+  } catch (const SimulationError& e) {
+    std::cerr << "\nerror: simulation failed: " << e.what() << "\n";
+    return 1;
+  }
+  if (!o.quiet) std::fprintf(stderr, "\n");
+
+  const json result = repose_result_json(job, r);
+  try {
+    write_text(fs::path(o.out_dir) / "result.json", result.dump(2) + "\n");
+    write_timeseries_csv(fs::path(o.out_dir) / "timeseries.csv", r);
+    write_silhouette_csv(fs::path(o.out_dir) / "silhouette.csv", r.measurement);
+    dem::write_vtu((fs::path(o.out_dir) / "final.vtu").string(), r.points);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << result.dump(2) << "\n";
+  if (!r.settled) {
+    std::cerr << "warning: the pile was not at rest when the time limit (" << job.def.max_time_s
+              << " s) was reached; result.json says settled = false\n";
+  }
+  return 0;
+}
+
+}  // namespace demcal::cli

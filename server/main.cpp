@@ -1,0 +1,33 @@
+// demcal: the single entry point. Subcommands call the same library functions the service does.
+#include <CLI/CLI.hpp>
+
+#include "server/cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"demcal: DEM angle-of-repose simulation and rolling-friction calibration"};
+  app.require_subcommand(1);
+
+  demcal::cli::SimulateOptions sim;
+  auto* simulate = app.add_subcommand("simulate", "Run one angle-of-repose test from a job file");
+  simulate->add_option("job", sim.job_path, "Job file (JSON)")->required()->check(CLI::ExistingFile);
+  simulate->add_option("--out", sim.out_dir, "Output folder (result.json, timeseries.csv, final.vtu)")->required();
+  simulate->add_option("--threads", sim.threads, "OpenMP threads for the contact loops")->check(CLI::Range(1, 256));
+  simulate->add_option("--set", sim.sets, "Override a job field: key.path=value (repeatable)");
+  simulate->add_flag("--quiet", sim.quiet, "No progress on stderr");
+
+  demcal::cli::VerifyOptions ver;
+  auto* verify = app.add_subcommand("verify", "Run the verification suite against analytic values");
+  verify->add_flag("--json", ver.json, "Print {\"tests\": [...]} as JSON");
+  verify->add_option("--filter", ver.filter, "Only checks whose name contains this text");
+  verify->add_option("--threads", ver.threads, "OpenMP threads")->check(CLI::Range(1, 256));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  if (*simulate) return demcal::cli::run_simulate(sim);
+  if (*verify) return demcal::cli::run_verify(ver);
+  return 2;
+}
