@@ -1,0 +1,101 @@
+// The demcal binary end to end: a small pile through `demcal simulate`, and bad job files
+// rejected with exit code 2 and a message naming the field.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct CmdResult {
+  int rc;
+  std::string output;
+};
+
+CmdResult run(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("demcal_cli_test_" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = std::string(DEMCAL_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(log);
+  return {WEXITSTATUS(status), ss.str()};
+}
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("demcal_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Cli, SimulateSmallPileWritesResults) {
+  const fs::path out = temp_dir("sim");
+  // 120 spheres in a narrower tube at G/1000: the full protocol in a few seconds.
+  const CmdResult r = run("simulate examples/paper/S-Al.json --out " + out.string() +
+                    " --quiet --set composition.S=120 --set container.inner_diameter_mm=30"
+                    " --set time.stiffness_scale=0.001 --threads 2");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  std::ifstream in(out / "result.json");
+  const json res = json::parse(in);
+  for (const char* key : {"angle_deg", "angle_x_deg", "angle_y_deg", "pile_height_mm", "pile_diameter_mm",
+                          "n_particles", "n_sub_spheres", "dt_s", "steps", "simulated_s", "settled", "wall_s",
+                          "sub_sphere_steps_per_s"}) {
+    EXPECT_TRUE(res.contains(key)) << key;
+  }
+  EXPECT_EQ(res["n_particles"], 120);
+  EXPECT_TRUE(res["settled"].get<bool>());
+  // Contract: steps × dt is the simulated time.
+  EXPECT_NEAR(res["steps"].get<double>() * res["dt_s"].get<double>(), res["simulated_s"].get<double>(),
+              1e-9 * res["simulated_s"].get<double>());
+  // The pile is lower than the column it came from and at least one seed high.
+  EXPECT_GT(res["pile_height_mm"].get<double>(), 0.5 * 7.02 * 0.8);
+  EXPECT_GT(res["pile_diameter_mm"].get<double>(), 30.0);
+  EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
+  EXPECT_TRUE(fs::exists(out / "final.vtu"));
+  fs::remove_all(out);
+}
+
+TEST(Cli, BadJobExitsTwoNamingTheField) {
+  const fs::path dir = temp_dir("bad");
+  std::ifstream in("examples/paper/S-Al.json");
+  json doc = json::parse(in);
+  doc["interactions"]["pairs"][0]["static_friction"] = -1;
+  std::ofstream(dir / "bad.json") << doc.dump();
+  CmdResult r = run("simulate " + (dir / "bad.json").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.output.find("interactions.pairs[0].static_friction"), std::string::npos) << r.output;
+
+  std::ofstream(dir / "broken.json") << "{ not json";
+  r = run("simulate " + (dir / "broken.json").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.output.find("not valid JSON"), std::string::npos) << r.output;
+
+  r = run("simulate examples/paper/S-Al.json --out " + (dir / "o").string() + " --set time.max_s=-3");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.output.find("time.max_s"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, VerifyJsonListsPassingChecks) {
+  const CmdResult r = run("verify --json --filter hertz_wall");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const json doc = json::parse(r.output);
+  ASSERT_GE(doc["tests"].size(), 4u);
+  for (const auto& t : doc["tests"]) {
+    for (const char* key : {"name", "quantity", "expected", "measured", "tolerance", "pass"}) {
+      EXPECT_TRUE(t.contains(key)) << key;
+    }
+    EXPECT_TRUE(t["pass"].get<bool>());
+  }
+}
+
+}  // namespace

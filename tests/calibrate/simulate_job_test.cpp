@@ -1,0 +1,105 @@
+// The simulate job codec: example files parse; every malformed input names its field.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "calibrate/io/json_reader.h"
+#include "calibrate/io/simulate_job.h"
+
+namespace demcal::io {
+namespace {
+
+using nlohmann::json;
+
+json load(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+json sphere_job() { return load("examples/paper/S-Al.json"); }
+
+std::string field_of(const json& doc) {
+  try {
+    parse_simulate_job(doc);
+  } catch (const InputError& e) {
+    return e.field;
+  }
+  return "(accepted)";
+}
+
+TEST(SimulateJob, EveryExampleParses) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator("examples")) {
+    if (entry.path().extension() != ".json") continue;
+    const json doc = load(entry.path().string());
+    if (doc.value("kind", "") != "simulate") continue;
+    EXPECT_NO_THROW(parse_simulate_job(doc)) << entry.path();
+    ++n;
+  }
+  EXPECT_GE(n, 1);
+}
+
+TEST(SimulateJob, UnitsConvertedAtTheEdge) {
+  const SimulateJob job = parse_simulate_job(sphere_job());
+  EXPECT_DOUBLE_EQ(job.def.tube_inner_diameter, 0.054);
+  EXPECT_DOUBLE_EQ(job.def.lift_speed, 0.020);
+  ASSERT_EQ(job.def.population.size(), 1u);
+  EXPECT_EQ(job.def.population[0].count, 845);
+  EXPECT_NEAR(job.def.population[0].shape.equivalent_diameter(), 7.02e-3, 1e-15);
+}
+
+TEST(SimulateJob, StiffnessScaleTouchesParticlesOnly) {
+  json doc = sphere_job();
+  apply_override(doc, "time.stiffness_scale=0.01");
+  const SimulateJob job = parse_simulate_job(doc);
+  EXPECT_NEAR(job.def.world.materials[0].shear_modulus, 1.37e6, 1e-15 * 1.37e6);  // maize × 0.01
+  EXPECT_DOUBLE_EQ(job.def.world.materials[1].shear_modulus, 2.5e10);  // aluminium unchanged
+}
+
+TEST(SimulateJob, BadInputNamesTheField) {
+  json d = sphere_job();
+  d["interactions"]["pairs"][0]["rolling_frction"] = 0.1;
+  EXPECT_EQ(field_of(d), "interactions.pairs[0].rolling_frction");
+
+  d = sphere_job();
+  d["interactions"]["pairs"][0]["restitution"] = 1.5;
+  EXPECT_EQ(field_of(d), "interactions.pairs[0].restitution");
+
+  d = sphere_job();
+  d["species"]["S"]["material"] = "steel";
+  EXPECT_EQ(field_of(d), "species.S.material");
+
+  d = sphere_job();
+  d["composition"]["HT"] = 10;
+  EXPECT_EQ(field_of(d), "composition.HT");
+
+  d = sphere_job();
+  d["container"].erase("inner_diameter_mm");
+  EXPECT_EQ(field_of(d), "container.inner_diameter_mm");
+
+  d = sphere_job();
+  d["time"]["rayleigh_fraction"] = "fast";
+  EXPECT_EQ(field_of(d), "time.rayleigh_fraction");
+
+  d = sphere_job();
+  d["interactions"]["walls"] = json::array();
+  EXPECT_EQ(field_of(d), "interactions.walls");
+
+  d = sphere_job();
+  d["scenario"] = "drum";
+  EXPECT_EQ(field_of(d), "scenario");
+}
+
+TEST(SimulateJob, OverridesParseJsonValues) {
+  json d = sphere_job();
+  apply_override(d, "seed=7");
+  apply_override(d, "name=pile seven");
+  EXPECT_EQ(d["seed"], 7);
+  EXPECT_EQ(d["name"], "pile seven");
+  EXPECT_THROW(apply_override(d, "novalue"), InputError);
+  EXPECT_THROW(apply_override(d, "seed.x=1"), InputError);
+}
+
+}  // namespace
+}  // namespace demcal::io

@@ -1,0 +1,66 @@
+// Same input and seed → the same state bits, on every run and for every thread count
+// (docs/architecture.md, "Determinism"): per-contact results are computed in parallel into
+// their own slots and summed serially in contact order.
+#include <gtest/gtest.h>
+
+#include "dem/scenarios/repose_test.h"
+#include "dem/errors.h"
+#include "dem/verify/single_body.h"
+
+namespace demcal::dem {
+namespace {
+
+ReposeTestDef small_pile(int threads) {
+  InteractionDef pp;
+  pp.restitution = 0.37;
+  pp.static_friction = 0.2;
+  pp.rolling_friction = 0.13;
+  ReposeTestDef def;
+  def.world = verify::test_world({3.8e6, 0.4, 1180}, pp, {}, 0.2, Vec3(0, 0, -9.81));
+  def.world.materials[1].rigid = false;
+  def.world.materials[1].shear_modulus = 2.5e10;
+  def.world.threads = threads;
+  def.container_material = def.plate_material = 1;
+  PopulationEntry pe;
+  pe.count = 300;
+  pe.shape = sphere_template(0.007);
+  pe.volume_std_fraction = 0.19;
+  def.population = {pe};
+  def.tube_inner_diameter = 0.04;
+  def.tube_height = 0.2;
+  def.max_time_s = 0.6;  // settling and the start of the lift
+  def.settle_max_s = 0.3;
+  def.seed = 11;
+  return def;
+}
+
+TEST(Determinism, SameHashAcrossRunsAndThreadCounts) {
+  const std::uint64_t h1 = run_repose_test(small_pile(1)).state_hash;
+  EXPECT_EQ(run_repose_test(small_pile(1)).state_hash, h1);
+  EXPECT_EQ(run_repose_test(small_pile(2)).state_hash, h1);
+  EXPECT_EQ(run_repose_test(small_pile(3)).state_hash, h1);
+}
+
+TEST(Determinism, SeedChangesThePacking) {
+  ReposeTestDef a = small_pile(1), b = small_pile(1);
+  b.seed = 12;
+  a.max_time_s = b.max_time_s = 0.01;
+  EXPECT_NE(run_repose_test(a).state_hash, run_repose_test(b).state_hash);
+}
+
+TEST(TimeStep, AboveCriticalIsRefused) {
+  WorldDef d = verify::test_world({3.8e8, 0.4, 1180}, InteractionDef{}, {verify::floor_plane()}, 0.2,
+                                  Vec3(0, 0, -9.81));
+  d.dt = 1e-3;  // far above the ~3e-5 s Rayleigh time of a 7 mm maize sphere
+  World w(d);
+  w.add_body(sphere_body(0, 0.0035, 1180, Vec3(0, 0, 0.01)));
+  try {
+    w.finalize();
+    FAIL() << "expected a SimulationError";
+  } catch (const demcal::SimulationError& e) {
+    EXPECT_NE(std::string(e.what()).find("critical"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace demcal::dem
