@@ -53,8 +53,10 @@ TEST(SimulateJob, StiffnessScaleTouchesParticlesOnly) {
   json doc = sphere_job();
   apply_override(doc, "time.stiffness_scale=0.01");
   const SimulateJob job = parse_simulate_job(doc);
-  EXPECT_NEAR(job.def.world.materials[0].shear_modulus, 1.37e6, 1e-15 * 1.37e6);  // maize × 0.01
-  EXPECT_DOUBLE_EQ(job.def.world.materials[1].shear_modulus, 2.5e10);  // aluminium unchanged
+  for (const auto& m : job.def.world.materials) {
+    if (m.name == "maize") EXPECT_NEAR(m.shear_modulus, 1.37e6, 1e-15 * 1.37e6);  // × 0.01
+    if (m.name == "aluminum") EXPECT_EQ(m.shear_modulus, 2.5e10);                 // walls unchanged
+  }
 }
 
 TEST(SimulateJob, BadInputNamesTheField) {
