@@ -23,8 +23,11 @@ struct MaterialDef {
 
 enum class RollingModel { kNone, kCdt, kEpsd };
 
-/// How the rolling lever arm r_con of a contact is taken (DESIGN.md, "Rolling resistance").
-enum class LeverArm { kCentreOfMass, kSubSphereRadius };
+/// How the rolling lever arm r_con of a contact is taken (DESIGN.md, "Rolling resistance"):
+/// the distance from the contact point to each body's centre of mass (the paper's reading of
+/// Eq. 6, the default), each touching sub-sphere's radius, or the effective radius R* of the
+/// contact for both bodies (what LIGGGHTS' cdt and most codes use; R for a wall contact).
+enum class LeverArm { kCentreOfMass, kSubSphereRadius, kEffectiveRadius };
 
 struct InteractionDef {
   double restitution = 0.5;       ///< e (unit: dimensionless)

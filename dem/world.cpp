@@ -229,7 +229,7 @@ void World::update_neighbours() {
 void World::pair_forces() {
   const int np = static_cast<int>(pairs_.size());
   const int ns = static_cast<int>(def_.species.size());
-  const bool lever_com = def_.lever_arm == LeverArm::kCentreOfMass;
+  const LeverArm lever = def_.lever_arm;
   const double dt = dt_;
 #pragma omp parallel for schedule(static) num_threads(def_.threads) if (np > 256)
   for (int p = 0; p < np; ++p) {
@@ -259,8 +259,19 @@ void World::pair_forces() {
     const Vec3 arm_i = c - x_[bi], arm_j = c - x_[bj];
     g.v_rel = (v_[bi] + w_[bi].cross(arm_i)) - (v_[bj] + w_[bj].cross(arm_j));
     g.w_rel = w_[bi] - w_[bj];
-    g.lever_i = lever_com ? arm_i.norm() : r_i;
-    g.lever_j = lever_com ? arm_j.norm() : r_j;
+    switch (lever) {
+      case LeverArm::kCentreOfMass:
+        g.lever_i = arm_i.norm();
+        g.lever_j = arm_j.norm();
+        break;
+      case LeverArm::kSubSphereRadius:
+        g.lever_i = r_i;
+        g.lever_j = r_j;
+        break;
+      case LeverArm::kEffectiveRadius:
+        g.lever_i = g.lever_j = g.R_star;
+        break;
+    }
     g.inv_I_i = inv_I_min_[bi];
     g.inv_I_j = inv_I_min_[bj];
     g.I_roll = 1.0 / (1.0 / (I_mean_[bi] + m_[bi] * g.lever_i * g.lever_i) +
@@ -301,7 +312,7 @@ void World::wall_forces() {
       const Vec3 arm = c - x_[b];
       g.v_rel = v_[b] + w_[b].cross(arm) - walls_[k].velocity;
       g.w_rel = w_[b];
-      g.lever_i = lever_com ? arm.norm() : r;
+      g.lever_i = lever_com ? arm.norm() : r;  // R* = r against a wall
       g.lever_j = 0.0;
       g.inv_I_i = inv_I_min_[b];
       g.inv_I_j = 0.0;

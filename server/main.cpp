@@ -21,6 +21,11 @@ int main(int argc, char** argv) {
   verify->add_option("--filter", ver.filter, "Only checks whose name contains this text");
   verify->add_option("--threads", ver.threads, "OpenMP threads")->check(CLI::Range(1, 256));
 
+  demcal::cli::MeasureOptions mea;
+  auto* measure = app.add_subcommand("measure", "Measure the pile in a LAMMPS/LIGGGHTS dump file");
+  measure->add_option("dump", mea.dump_path, "dump custom file with x y z radius|diameter")->required()->check(CLI::ExistingFile);
+  measure->add_option("--plate-z-mm", mea.plate_z_mm, "height of the bottom plate (mm)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -29,5 +34,6 @@ int main(int argc, char** argv) {
   }
   if (*simulate) return demcal::cli::run_simulate(sim);
   if (*verify) return demcal::cli::run_verify(ver);
+  if (*measure) return demcal::cli::run_measure(mea);
   return 2;
 }

@@ -1,6 +1,11 @@
 #include "calibrate/io/simulate_job.h"
 
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 #include "calibrate/io/json_reader.h"
 
@@ -45,7 +50,40 @@ dem::ParticleTemplate parse_shape(JsonReader r) {
 
 }  // namespace
 
-SimulateJob parse_simulate_job(const nlohmann::json& doc) {
+std::vector<dem::BodyDef> read_lammps_granular_data(const std::string& path, int species, double density) {
+  std::ifstream in(path);
+  if (!in) throw InputError("initial_state.lammps_data", "cannot open '" + path + "'");
+  std::string line;
+  bool atoms = false;
+  std::vector<std::pair<long, dem::BodyDef>> rows;
+  while (std::getline(in, line)) {
+    const auto hash = line.find('#');
+    const std::string body = line.substr(0, hash);
+    std::istringstream ss(body);
+    std::string first;
+    if (!(ss >> first)) continue;
+    if (!atoms) {
+      atoms = first == "Atoms";
+      continue;
+    }
+    if (!std::isdigit(static_cast<unsigned char>(first[0]))) break;  // next section
+    std::istringstream row(body);
+    long id;
+    int type;
+    double d, rho, x, y, z;
+    if (!(row >> id >> type >> d >> rho >> x >> y >> z) || !(d > 0)) {
+      throw InputError("initial_state.lammps_data", "bad Atoms line in '" + path + "': " + line);
+    }
+    rows.emplace_back(id, dem::sphere_body(species, 0.5 * d, density, dem::Vec3(x, y, z)));
+  }
+  if (rows.empty()) throw InputError("initial_state.lammps_data", "no Atoms in '" + path + "'");
+  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<dem::BodyDef> bodies;
+  for (auto& r : rows) bodies.push_back(std::move(r.second));
+  return bodies;
+}
+
+SimulateJob parse_simulate_job(const nlohmann::json& doc, const std::string& base_dir) {
   JsonReader top(doc, "");
   SimulateJob job;
   const std::string kind = top.string("kind", "simulate");
@@ -184,8 +222,10 @@ SimulateJob parse_simulate_job(const nlohmann::json& doc) {
       def.world.lever_arm = dem::LeverArm::kCentreOfMass;
     } else if (lever == "sub_sphere_radius") {
       def.world.lever_arm = dem::LeverArm::kSubSphereRadius;
+    } else if (lever == "effective_radius") {
+      def.world.lever_arm = dem::LeverArm::kEffectiveRadius;
     } else {
-      throw InputError(in.field("lever_arm"), "must be centre_of_mass or sub_sphere_radius");
+      throw InputError(in.field("lever_arm"), "must be centre_of_mass, sub_sphere_radius or effective_radius");
     }
     const int ns = static_cast<int>(def.world.species.size());
     const int nm = static_cast<int>(def.world.materials.size());
@@ -228,6 +268,18 @@ SimulateJob parse_simulate_job(const nlohmann::json& doc) {
         }
       }
     }
+  }
+  // Optional initial state from another engine's data file (spheres of one species).
+  if (const json* init = top.optional_value("initial_state")) {
+    JsonReader r(*init, "initial_state");
+    std::filesystem::path file = r.string("lammps_data");
+    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    const int s = species_of(r.field("species"), r.string("species"));
+    if (def.world.species[s].material < 0) throw InputError(r.field("species"), "has no material");
+    r.finish();
+    if (shapes[s].radii.size() != 1) throw InputError(r.field("species"), "must be a sphere species");
+    def.initial_bodies = read_lammps_granular_data(
+        file.string(), s, def.world.materials[def.world.species[s].material].density);
   }
   top.finish();
 

@@ -18,7 +18,12 @@ struct SimulateJob {
   std::vector<std::string> species_names;
 };
 
-/// Parses and validates; throws InputError{field, rule} naming the first problem.
-SimulateJob parse_simulate_job(const nlohmann::json& doc);
+/// Parses and validates; throws InputError{field, rule} naming the first problem. Relative
+/// file names inside the job (initial_state.lammps_data) are taken from `base_dir`.
+SimulateJob parse_simulate_job(const nlohmann::json& doc, const std::string& base_dir = ".");
+
+/// Spheres of a LAMMPS/LIGGGHTS `atom_style granular` data file (Atoms: id type diameter
+/// density x y z, SI units) as bodies of species `species` with the given density.
+std::vector<dem::BodyDef> read_lammps_granular_data(const std::string& path, int species, double density);
 
 }  // namespace demcal::io

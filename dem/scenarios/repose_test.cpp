@@ -177,7 +177,9 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
   }
 
   World world(wd);
-  for (const BodyDef& b : insert_population(def)) world.add_body(b);
+  for (const BodyDef& b : def.initial_bodies.empty() ? insert_population(def) : def.initial_bodies) {
+    world.add_body(b);
+  }
   world.finalize();
   world.set_stop_flag(stop);
   const int plate_k = world.wall_index("plate");

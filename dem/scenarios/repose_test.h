@@ -50,6 +50,9 @@ struct ReposeTestDef {
   double max_time_s = 10.0;            ///< (unit: s)
   double sample_interval_s = 0.01;     ///< time-series cadence (unit: s)
   std::uint64_t seed = 1;
+  /// When not empty, these bodies are the initial state instead of a drawn population (e.g. a
+  /// packing read from another engine's data file, for side-by-side runs).
+  std::vector<BodyDef> initial_bodies;
 };
 
 struct TimeSample {

@@ -23,4 +23,10 @@ struct VerifyOptions {
 };
 int run_verify(const VerifyOptions& o);
 
+struct MeasureOptions {
+  std::string dump_path;
+  double plate_z_mm = 0;
+};
+int run_measure(const MeasureOptions& o);
+
 }  // namespace demcal::cli

@@ -27,12 +27,8 @@ json flank_json(const dem::FlankFit& f) {
 
 }  // namespace
 
-json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r) {
-  const dem::ReposeMeasurement& m = r.measurement;
+json measurement_json(const dem::ReposeMeasurement& m) {
   json j;
-  j["name"] = job.name;
-  j["scenario"] = job.scenario;
-  j["seed"] = job.def.seed;
   j["angle_deg"] = m.angle * kDegPerRad;
   j["angle_x_deg"] = m.angle_x * kDegPerRad;
   j["angle_y_deg"] = m.angle_y * kDegPerRad;
@@ -46,6 +42,14 @@ json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult&
                  {"x_view_right", flank_json(m.along_x.right)},
                  {"y_view_left", flank_json(m.along_y.left)},
                  {"y_view_right", flank_json(m.along_y.right)}};
+  return j;
+}
+
+json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r) {
+  json j = measurement_json(r.measurement);
+  j["name"] = job.name;
+  j["scenario"] = job.scenario;
+  j["seed"] = job.def.seed;
   j["n_particles"] = r.n_bodies;
   j["n_sub_spheres"] = r.n_subs;
   j["dt_s"] = r.dt;

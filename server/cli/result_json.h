@@ -12,6 +12,8 @@
 
 namespace demcal::cli {
 
+/// The measurement part of result.json (angles in degrees, lengths in mm).
+nlohmann::json measurement_json(const dem::ReposeMeasurement& m);
 nlohmann::json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r);
 void write_text(const std::filesystem::path& path, const std::string& text);
 void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r);

@@ -34,7 +34,7 @@ int run_simulate(const SimulateOptions& o) {
   io::SimulateJob job;
   try {
     for (const std::string& s : o.sets) io::apply_override(doc, s);
-    job = io::parse_simulate_job(doc);
+    job = io::parse_simulate_job(doc, fs::path(o.job_path).parent_path().string());
   } catch (const InputError& e) {
     std::cerr << "error: " << o.job_path << ": " << e.field << ": " << e.rule << "\n";
     return 2;

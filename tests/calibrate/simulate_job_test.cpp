@@ -54,8 +54,12 @@ TEST(SimulateJob, StiffnessScaleTouchesParticlesOnly) {
   apply_override(doc, "time.stiffness_scale=0.01");
   const SimulateJob job = parse_simulate_job(doc);
   for (const auto& m : job.def.world.materials) {
-    if (m.name == "maize") EXPECT_NEAR(m.shear_modulus, 1.37e6, 1e-15 * 1.37e6);  // × 0.01
-    if (m.name == "aluminum") EXPECT_EQ(m.shear_modulus, 2.5e10);                 // walls unchanged
+    if (m.name == "maize") {
+      EXPECT_NEAR(m.shear_modulus, 1.37e6, 1e-15 * 1.37e6);  // × 0.01
+    }
+    if (m.name == "aluminum") {
+      EXPECT_EQ(m.shear_modulus, 2.5e10);  // walls unchanged
+    }
   }
 }
 
