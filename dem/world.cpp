@@ -92,6 +92,46 @@ void World::update_omega(int b) {
   w_[b] = R * inv_I_[b].cwiseProduct(R.transpose() * L_[b]);
 }
 
+namespace {
+
+/// exp(t ω) q: rotation by angle |ω| t about ω̂, then q. For the small angles of a DEM step
+/// the half-angle sine and cosine come from their Taylor series (error < 1e-17 below 1e-2 rad).
+Quat rotated(const Quat& q, const Vec3& w, double t) {
+  const double w2 = w.squaredNorm();
+  if (w2 <= 0.0) return q;
+  const double h2 = 0.25 * w2 * t * t;  // (angle/2)²
+  double c, s_over;                     // cos(angle/2), sin(angle/2) / |ω|
+  if (h2 < 2.5e-5) {
+    c = 1.0 - h2 * (0.5 - h2 / 24.0);
+    s_over = 0.5 * t * (1.0 - h2 * (1.0 / 6.0 - h2 / 120.0));
+  } else {
+    const double half = std::sqrt(h2), wn = std::sqrt(w2);
+    c = std::cos(half);
+    s_over = std::sin(half) / wn;
+  }
+  const Quat dq(c, s_over * w.x(), s_over * w.y(), s_over * w.z());
+  return (dq * q).normalized();
+}
+
+}  // namespace
+
+void World::rotate_body(int b) {
+  // Implicit midpoint on the orientation with the half-kicked angular momentum L held fixed:
+  // q_{n+1} = exp(dt ω(q_{n+1/2})) q_n, with ω(q) = R(q) I⁻¹ R(q)ᵀ L and q_{n+1/2} found by two
+  // fixed-point passes from exp(dt/2 ω(q_n)) q_n. Second order and time-symmetric; L itself
+  // changes only through torques, so a torque-free body keeps it to round-off
+  // (verification: clump_free_rotation_*).
+  const Quat q0 = q_[b];
+  auto omega_at = [&](const Quat& q) {
+    const Eigen::Matrix3d R = q.toRotationMatrix();
+    return Vec3(R * inv_I_[b].cwiseProduct(R.transpose() * L_[b]));
+  };
+  Vec3 w_half = w_[b];
+  for (int pass = 0; pass < 2; ++pass) w_half = omega_at(rotated(q0, w_half, 0.5 * dt_));
+  q_[b] = rotated(q0, w_half, dt_);
+  w_[b] = omega_at(q_[b]);
+}
+
 void World::compute_time_step() {
   // Rayleigh time of each sub-sphere: T_R = π r sqrt(ρ/G) / (0.1631 ν + 0.8766).
   rayleigh_time_ = 1e300;
@@ -150,6 +190,9 @@ void World::finalize() {
   wall_force_.assign(n, Vec3::Zero());
   wall_torque_.assign(n, Vec3::Zero());
   wall_touch_.assign(n, 0);
+  wall_near_.assign(n, 0);
+  wall_disp_built_.assign(nw, Vec3::Zero());
+  if (nw > 32) throw SimulationError("at most 32 walls are supported");
   pairs_.reserve(static_cast<size_t>(n) * 8);
   pairs_scratch_.reserve(static_cast<size_t>(n) * 8);
   candidates_.reserve(static_cast<size_t>(n) * 8);
@@ -189,11 +232,7 @@ void World::drift_and_update_subs() {
       sub_x_[sub_begin_[b]] = x_[b];
       continue;
     }
-    // Orientation: rotate by the current world-frame ω over dt (first-order exponential map).
-    const double angle = w_[b].norm() * dt_;
-    if (angle > 0.0) {
-      q_[b] = (Quat(Eigen::AngleAxisd(angle, w_[b] / w_[b].norm())) * q_[b]).normalized();
-    }
+    rotate_body(b);
     const Eigen::Matrix3d R = q_[b].toRotationMatrix();
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
   }
@@ -206,8 +245,21 @@ void World::update_neighbours() {
     const double limit2 = 0.25 * skin_ * skin_;
     bool need = false;
     for (int s = 0; s < n && !need; ++s) need = (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
+    for (int k = 0; k < n_walls() && !need; ++k) {
+      need = (walls_[k].displacement - wall_disp_built_[k]).squaredNorm() > limit2;
+    }
     if (!need) return;
   }
+  // Walls a sub-sphere may reach before the next build (it and the wall each move < skin/2).
+  for (int s = 0; s < n; ++s) {
+    std::uint32_t near = 0;
+    for (int k = 0; k < n_walls(); ++k) {
+      const WallHit hit = walls_[k].query(sub_x_[s]);
+      if (hit.distance < sub_r_[s] + skin_ && hit.distance > -sub_r_[s] - skin_) near |= 1u << k;
+    }
+    wall_near_[s] = near;
+  }
+  for (int k = 0; k < n_walls(); ++k) wall_disp_built_[k] = walls_[k].displacement;
   grid_.find_pairs(sub_x_, sub_r_, sub_body_, skin_, candidates_);
   // Merge: both lists are sorted by (i, j); histories of surviving pairs carry over.
   pairs_scratch_.clear();
@@ -296,8 +348,14 @@ void World::wall_forces() {
     std::uint32_t touch = 0;
     const int b = sub_body_[s];
     const double r = sub_r_[s];
+    const std::uint32_t near = wall_near_[s];
+    if (near == 0 && wall_touch_[s] == 0) continue;
     for (int k = 0; k < nw; ++k) {
       ContactHistory& h = wall_hist_[static_cast<size_t>(s) * nw + k];
+      if (!(near & (1u << k))) {
+        h = ContactHistory{};
+        continue;
+      }
       const WallHit hit = walls_[k].query(sub_x_[s]);
       if (hit.distance >= r || hit.distance <= -r) {
         h = ContactHistory{};

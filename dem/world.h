@@ -154,6 +154,7 @@ class World {
   void sum_forces();
   void half_kick();
   void update_omega(int b);
+  void rotate_body(int b);
   void compute_time_step();
 
   WorldDef def_;
@@ -182,6 +183,8 @@ class World {
   std::vector<ContactHistory> wall_hist_;  // n_subs × n_walls
   std::vector<Vec3> wall_force_, wall_torque_;  // per sub-sphere, summed over walls
   std::vector<std::uint32_t> wall_touch_;       // per sub-sphere, bit k = touches wall k
+  std::vector<std::uint32_t> wall_near_;        // per sub-sphere, bit k = within reach + skin at the last build
+  std::vector<Vec3> wall_disp_built_;           // wall displacements at the last build
 
   double time_ = 0, dt_ = 0, rayleigh_time_ = 0, skin_ = 0;
   std::int64_t steps_ = 0, rebuilds_ = 0;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "calibrate/io/json_reader.h"
+#include "dem/shapes/maize.h"
 
 namespace demcal::io {
 
@@ -40,12 +41,61 @@ InteractionDef parse_interaction(JsonReader& r, RollingModel default_model, doub
 
 dem::ParticleTemplate parse_shape(JsonReader r) {
   const std::string type = r.string("type");
+  auto mm = [&](const char* key) { return r.positive(key, r.number(key)) * kMm; };
+  auto count = [&](int fallback, int lo, int hi) {
+    const std::int64_t n = r.integer("n_spheres", fallback);
+    if (n < lo || n > hi) {
+      throw InputError(r.field("n_spheres"), "must be a whole number in [" + std::to_string(lo) + ", " +
+                                                 std::to_string(hi) + "]");
+    }
+    return static_cast<int>(n);
+  };
   if (type == "sphere") {
-    const double d = r.positive("diameter_mm", r.number("diameter_mm")) * kMm;
+    const double d = mm("diameter_mm");
     r.finish();
     return dem::sphere_template(d);
   }
-  throw InputError(r.field("type"), "must be 'sphere' (got '" + type + "')");
+  if (type == "horse_tooth") {
+    dem::HorseToothDims d;
+    d.H = mm("H_mm");
+    d.W1 = mm("W1_mm");
+    d.W2 = mm("W2_mm");
+    d.T = mm("T_mm");
+    const int n = count(11, 1, 64);
+    r.finish();
+    if (!(d.T < d.W1 && d.W1 <= d.W2 && d.T < d.H)) {
+      throw InputError(r.path(), "needs T < W1 <= W2 and T < H");
+    }
+    return dem::horse_tooth_shape(d, n).tmpl;
+  }
+  if (type == "spherical_cone") {
+    dem::SphericalConeDims d;
+    d.D1 = mm("D1_mm");
+    d.D2 = mm("D2_mm");
+    d.H = mm("H_mm");
+    const int n = count(3, 2, 64);
+    r.finish();
+    if (!(d.H > 0.5 * (d.D1 + d.D2))) throw InputError(r.field("H_mm"), "must exceed (D1 + D2) / 2");
+    return dem::spherical_cone_shape(d, n).tmpl;
+  }
+  if (type == "clump") {
+    const json& arr = r.array("spheres_mm");
+    dem::SphereSet set;
+    for (size_t k = 0; k < arr.size(); ++k) {
+      const json& e = arr[k];
+      const std::string f = r.field("spheres_mm[" + std::to_string(k) + "]");
+      if (!e.is_array() || e.size() != 4 || !e[0].is_number() || !e[1].is_number() || !e[2].is_number() ||
+          !e[3].is_number() || !(e[3].get<double>() > 0)) {
+        throw InputError(f, "must be [x, y, z, radius] in mm with radius > 0");
+      }
+      set.centres.emplace_back(e[0].get<double>() * kMm, e[1].get<double>() * kMm, e[2].get<double>() * kMm);
+      set.radii.push_back(e[3].get<double>() * kMm);
+    }
+    r.finish();
+    if (set.radii.empty()) throw InputError(r.field("spheres_mm"), "must list at least one sphere");
+    return dem::clump_template(set);
+  }
+  throw InputError(r.field("type"), "must be sphere, horse_tooth, spherical_cone or clump (got '" + type + "')");
 }
 
 }  // namespace

@@ -25,6 +25,19 @@ ParticleTemplate sphere_template(double diameter) {
   return t;
 }
 
+ParticleTemplate clump_template(const SphereSet& spheres, double cells_per_min_radius) {
+  if (spheres.radii.size() == 1) return sphere_template(2.0 * spheres.radii[0]);
+  const MassProperties mp = union_mass_properties(spheres, cells_per_min_radius);
+  ParticleTemplate t;
+  for (size_t k = 0; k < spheres.radii.size(); ++k) {
+    t.offsets.push_back(mp.axes.transpose() * (spheres.centres[k] - mp.centre));
+    t.radii.push_back(spheres.radii[k]);
+  }
+  t.volume = mp.volume;
+  t.inertia_per_mass = mp.principal / mp.volume;
+  return t;
+}
+
 BodyDef make_body(const ParticleTemplate& t, int species, double scale, double density,
                   const Vec3& position, const Quat& orientation) {
   BodyDef b;

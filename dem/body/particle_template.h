@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "dem/body/mass_properties.h"
 #include "dem/math.h"
 #include "dem/world.h"
 
@@ -24,6 +25,11 @@ struct ParticleTemplate {
 };
 
 ParticleTemplate sphere_template(double diameter);
+
+/// A rigid clump of the given spheres: mass properties of their union by voxel integration
+/// (dem/body/mass_properties.h), sub-spheres moved into the principal frame about the centre
+/// of mass.
+ParticleTemplate clump_template(const SphereSet& spheres, double cells_per_min_radius = 60.0);
 
 /// A body of this template scaled by `scale`, with the given material density.
 BodyDef make_body(const ParticleTemplate& t, int species, double scale, double density,

@@ -38,7 +38,7 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
   cell_of_.resize(n);
   cell_start_.assign(n_cells + 1, 0);
   cell_items_.resize(n);
-  auto coord = [&](const Vec3& p, int& cx, int& cy, int& cz) {
+  auto coord = [&](const Vec3& p, int& cx, int& cy, int& cz) {  // NOLINT
     cx = std::min(nx - 1, static_cast<int>((p.x() - lo.x()) * inv_h));
     cy = std::min(ny - 1, static_cast<int>((p.y() - lo.y()) * inv_h));
     cz = std::min(nz - 1, static_cast<int>((p.z() - lo.z()) * inv_h));
@@ -57,27 +57,38 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
     for (int i = 0; i < n; ++i) cell_items_[cursor[cell_of_[i]]++] = i;
   }
 
-  std::vector<int>& row = row_;
-  for (int i = 0; i < n; ++i) {
-    int cx, cy, cz;
-    coord(pos[i], cx, cy, cz);
-    row.clear();
-    for (int z = std::max(0, cz - 1); z <= std::min(nz - 1, cz + 1); ++z) {
-      for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y) {
-        for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
-          const int c = (z * ny + y) * nx + x;
-          for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-            const int j = cell_items_[k];
-            if (j <= i || body[j] == body[i]) continue;
-            const double cut = radius[i] + radius[j] + skin;
-            if ((pos[i] - pos[j]).squaredNorm() < cut * cut) row.push_back(j);
+  // Half stencil: each cell against itself and its 13 "forward" neighbours, so every pair of
+  // cells is visited once; the list is sorted afterwards to fix the contact order.
+  static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
+                                          {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+                                          {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+  auto test = [&](int i, int j) {
+    if (body[j] == body[i]) return;
+    const double cut = radius[i] + radius[j] + skin;
+    if ((pos[i] - pos[j]).squaredNorm() < cut * cut) out.emplace_back(std::min(i, j), std::max(i, j));
+  };
+  for (int cz = 0; cz < nz; ++cz) {
+    for (int cy = 0; cy < ny; ++cy) {
+      for (int cx = 0; cx < nx; ++cx) {
+        const int c = (cz * ny + cy) * nx + cx;
+        const int a0 = cell_start_[c], a1 = cell_start_[c + 1];
+        if (a0 == a1) continue;
+        for (int a = a0; a < a1; ++a) {
+          for (int b = a + 1; b < a1; ++b) test(cell_items_[a], cell_items_[b]);
+        }
+        for (const auto& o : kForward) {
+          const int x = cx + o[0], y = cy + o[1], z = cz + o[2];
+          if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
+          const int c2 = (z * ny + y) * nx + x;
+          const int b0 = cell_start_[c2], b1 = cell_start_[c2 + 1];
+          for (int a = a0; a < a1; ++a) {
+            for (int b = b0; b < b1; ++b) test(cell_items_[a], cell_items_[b]);
           }
         }
       }
     }
-    std::sort(row.begin(), row.end());
-    for (int j : row) out.emplace_back(i, j);
   }
+  std::sort(out.begin(), out.end());
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& pos,

@@ -3,8 +3,9 @@
 // The grid is rebuilt from scratch at each Verlet-list update: a bounding box of the current
 // positions, cubic cells at least as wide as the largest interaction distance (2 r_max + skin),
 // and a counting sort of the sub-spheres into cells. Candidate pairs are all (i, j), i < j, of
-// different bodies whose centres are closer than r_i + r_j + skin; they come out sorted by
-// (i, j), which fixes the contact order for determinism. Cost O(N) per build for a bounded
+// different bodies whose centres are closer than r_i + r_j + skin, found with a half stencil
+// (each pair of neighbouring cells once); they come out sorted by (i, j), which fixes the
+// contact order for determinism. Cost O(N) per build for a bounded
 // number of spheres per cell; the cell count is capped so a few far-flung spheres cannot blow
 // up memory (the cells then grow).
 #pragma once
@@ -25,7 +26,6 @@ class CellGrid {
  private:
   std::vector<int> cell_of_, cell_start_, cell_items_;
   std::vector<int> cursor_;  // fill position per cell
-  std::vector<int> row_;     // candidates of one i, sorted before appending
 };
 
 /// All-pairs reference for tests only.

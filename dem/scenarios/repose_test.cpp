@@ -68,7 +68,7 @@ std::vector<BodyDef> insert_population(const ReposeTestDef& def) {
   Rng rng(def.seed);
   // 1. Sizes, drawn per species in population order.
   std::vector<Seed> seeds;
-  double solid_volume = 0, r_bound_max = 0;
+  double solid_volume = 0;
   for (int e = 0; e < static_cast<int>(def.population.size()); ++e) {
     const PopulationEntry& pe = def.population[e];
     for (int k = 0; k < pe.count; ++k) {
@@ -82,7 +82,6 @@ std::vector<BodyDef> insert_population(const ReposeTestDef& def) {
       const double s = std::cbrt(v_rel);
       seeds.push_back({e, s});
       solid_volume += pe.shape.volume * v_rel;
-      r_bound_max = std::max(r_bound_max, s * pe.shape.bounding_radius());
     }
   }
   // 2. Insertion order: a shuffle (Fisher–Yates), so mixtures start mixed.
@@ -90,19 +89,20 @@ std::vector<BodyDef> insert_population(const ReposeTestDef& def) {
     const int j = static_cast<int>(rng.uniform() * (k + 1));
     std::swap(seeds[k], seeds[std::min(j, k)]);
   }
-  // 3. Region and random sequential addition.
-  const double gap = 0.02 * r_bound_max;
-  double area, top_limit;
-  if (def.container == ContainerKind::kCylinder) {
-    const double R = 0.5 * def.tube_inner_diameter;
-    area = kPi * R * R;
-    top_limit = def.tube_height;
-  } else {
-    area = def.box_size.x() * def.box_size.y();
-    top_limit = def.box_size.z();
+  // 3. Region and random sequential addition, tested sphere by sphere (a clump's bounding
+  // sphere would waste most of the column for elongated seeds). The column rises above the
+  // container when the seeds need it; they then fall in.
+  double r_sub_max = 0;
+  for (const PopulationEntry& pe : def.population) {
+    for (double r : pe.shape.radii) r_sub_max = std::max(r_sub_max, r);
   }
-  double top = std::min(top_limit, plate_z() + solid_volume / (def.fill_fraction * area));
-  InsertionHash hash(2.0 * r_bound_max + gap);
+  r_sub_max *= 1.0 + 3.0 * 0.33;  // largest scale a ±3 std draw can give
+  const double gap = 0.02 * r_sub_max;
+  const double area = def.container == ContainerKind::kCylinder
+                          ? kPi * 0.25 * def.tube_inner_diameter * def.tube_inner_diameter
+                          : def.box_size.x() * def.box_size.y();
+  double top = plate_z() + solid_volume / (def.fill_fraction * area);
+  InsertionHash hash(2.0 * r_sub_max + gap);
   std::vector<BodyDef> bodies;
   bodies.reserve(seeds.size());
   const int max_tries = 2000;
@@ -110,10 +110,8 @@ std::vector<BodyDef> insert_population(const ReposeTestDef& def) {
     const PopulationEntry& pe = def.population[sd.entry];
     const double rb = sd.scale * pe.shape.bounding_radius();
     bool placed = false;
-    for (int attempt = 0; attempt < 4 * max_tries && !placed; ++attempt) {
-      if (attempt > 0 && attempt % max_tries == 0) {
-        top = std::min(top_limit, top * 1.15);  // the column is too full: let it grow
-      }
+    for (int attempt = 0; attempt < 8 * max_tries && !placed; ++attempt) {
+      if (attempt > 0 && attempt % max_tries == 0) top *= 1.15;  // too full: let the column grow
       Vec3 p;
       if (def.container == ContainerKind::kCylinder) {
         const double R = 0.5 * def.tube_inner_diameter - rb - gap;
@@ -125,11 +123,18 @@ std::vector<BodyDef> insert_population(const ReposeTestDef& def) {
                  rng.uniform(rb + gap, def.box_size.y() - rb - gap),
                  rng.uniform(plate_z() + rb + gap, top - rb));
       }
-      if (hash.overlaps(p, rb, gap)) continue;
-      hash.add(p, rb);
-      const MaterialDef& mat =
-          def.world.materials[def.world.species[pe.species].material];
-      bodies.push_back(make_body(pe.shape, pe.species, sd.scale, mat.density, p, rng.rotation()));
+      const Quat q = rng.rotation();
+      const Eigen::Matrix3d R = q.toRotationMatrix();
+      bool clash = false;
+      for (size_t k = 0; k < pe.shape.radii.size() && !clash; ++k) {
+        clash = hash.overlaps(p + sd.scale * (R * pe.shape.offsets[k]), sd.scale * pe.shape.radii[k], gap);
+      }
+      if (clash) continue;
+      for (size_t k = 0; k < pe.shape.radii.size(); ++k) {
+        hash.add(p + sd.scale * (R * pe.shape.offsets[k]), sd.scale * pe.shape.radii[k]);
+      }
+      const MaterialDef& mat = def.world.materials[def.world.species[pe.species].material];
+      bodies.push_back(make_body(pe.shape, pe.species, sd.scale, mat.density, p, q));
       placed = true;
     }
     if (!placed) {

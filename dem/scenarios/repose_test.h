@@ -3,8 +3,9 @@
 //
 // Protocol (cylinder_lift): N seeds are drawn (per species: count, template, volume ~ normal
 // with the species' std, truncated at ±3 std, template scaled by (V/V_mean)^(1/3)), placed by
-// random sequential addition without overlap inside the tube up to the height that gives
-// `fill_fraction`, and released. Settling ends when every body is slower than `settle_speed`
+// random sequential addition without overlap (sub-sphere by sub-sphere) inside the tube's
+// cross-section up to the height that gives `fill_fraction` — above the tube's rim if need be,
+// so that they fall in — and released. Settling ends when every body is slower than `settle_speed`
 // (after at least `settle_min_s`) or at `settle_max_s`. The tube is then lifted at `lift_speed`
 // until its bottom rim is one particle diameter above the highest seed, and parked. The pile is
 // at rest when every body has stayed slower than `rest_speed` for `rest_window_s` after the
