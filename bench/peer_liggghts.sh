@@ -64,7 +64,7 @@ log "params_soft.lig: particle E ratio full/soft = $SOFT_RATIO, wall and Poisson
 [ "$SOFT_OK" = true ] || die "params_soft.lig does not scale only the particle modulus"
 
 DT_FULL=$(param full dt); DT_SOFT=$(param soft dt)
-[ -n "$DT_FULL" ] && [ -n "$DT_SOFT" ] || die "no dt in params_*.lig"
+if [ -z "$DT_FULL" ] || [ -z "$DT_SOFT" ]; then die "no dt in params_*.lig"; fi
 log "LIGGGHTS dt: full $DT_FULL s, soft $DT_SOFT s"
 
 mkdir -p "$OUT"

@@ -117,6 +117,10 @@ class World {
   const Vec3& sub_position(int s) const { return sub_x_[s]; }
   double sub_radius(int s) const { return sub_r_[s]; }
   int sub_body(int s) const { return sub_body_[s]; }
+  /// Sum of wall contact forces on sub-sphere s this step (zero when it touches no wall).
+  Vec3 sub_wall_force(int s) const { return wall_touch_[s] ? wall_force_[s] : Vec3::Zero(); }
+  const Vec3& angular_momentum(int b) const { return L_[b]; }
+  const Vec3& torque(int b) const { return tau_[b]; }
   Wall& wall(int k) { return walls_[k]; }
   const Wall& wall(int k) const { return walls_[k]; }
   int n_walls() const { return static_cast<int>(walls_.size()); }

@@ -26,6 +26,14 @@ int main(int argc, char** argv) {
   measure->add_option("dump", mea.dump_path, "dump custom file with x y z radius|diameter")->required()->check(CLI::ExistingFile);
   measure->add_option("--plate-z-mm", mea.plate_z_mm, "height of the bottom plate (mm)");
 
+  demcal::cli::ShapesOptions sha;
+  auto* shapes = app.add_subcommand("shapes", "Seed templates against the paper's solids; VTU/STL files");
+  shapes->add_option("--out", sha.out_dir, "Write each template as VTU and STL here");
+  shapes->add_option("--horse-tooth-spheres", sha.horse_tooth_spheres, "Sub-spheres of the horse-tooth template")
+      ->check(CLI::Range(1, 64));
+  shapes->add_option("--spherical-cone-spheres", sha.spherical_cone_spheres, "Sub-spheres of the spherical cone")
+      ->check(CLI::Range(2, 64));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -35,5 +43,6 @@ int main(int argc, char** argv) {
   if (*simulate) return demcal::cli::run_simulate(sim);
   if (*verify) return demcal::cli::run_verify(ver);
   if (*measure) return demcal::cli::run_measure(mea);
+  if (*shapes) return demcal::cli::run_shapes(sha);
   return 2;
 }

@@ -293,6 +293,10 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
   ReposeSettings rs;
   rs.plate_z = plate_z();
   res.measurement = measure_repose(res.pile, rs);
+  if (def.container == ContainerKind::kBox) {
+    res.box = true;
+    res.box_slope = measure_box_slope(res.pile, def.box_size.x(), def.box_size.y(), plate_z());
+  }
   if (progress) progress({world.time(), def.max_time_s, phase, world.steps(), elapsed()});
   return res;
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dem/body/particle_template.h"
+#include "dem/measure/box_slope.h"
 #include "dem/measure/repose.h"
 #include "dem/measure/vtu_writer.h"
 #include "dem/world.h"
@@ -75,7 +76,9 @@ struct Progress {
 };
 
 struct ReposeTestResult {
-  ReposeMeasurement measurement;
+  ReposeMeasurement measurement;   ///< the pile on the plate, as the cylinder test measures it
+  bool box = false;                ///< box_baffle: the angle is the slope left in the box
+  BoxSlopeMeasurement box_slope;
   std::vector<TimeSample> series;
   PileSpheres pile;
   VtuPoints points;

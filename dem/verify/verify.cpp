@@ -21,7 +21,7 @@ CheckResult make_check(std::string name, std::string quantity, double expected, 
 
 std::vector<CheckResult> run_all(const std::string& filter) {
   std::vector<CheckResult> all;
-  for (auto* group : {&contact_checks, &rolling_checks, &system_checks}) {
+  for (auto* group : {&contact_checks, &rolling_checks, &system_checks, &clump_checks}) {
     for (CheckResult& c : (*group)()) {
       if (filter.empty() || c.name.find(filter) != std::string::npos) all.push_back(std::move(c));
     }

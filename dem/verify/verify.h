@@ -30,6 +30,7 @@ CheckResult make_check(std::string name, std::string quantity, double expected, 
 std::vector<CheckResult> contact_checks();   // Hertz, restitution, oblique impact
 std::vector<CheckResult> rolling_checks();   // cdt / epsd kinematics, rest, incline
 std::vector<CheckResult> system_checks();    // energy conservation
+std::vector<CheckResult> clump_checks();     // multi-sphere mass, rotation, rest, tipping
 
 /// All checks whose name contains `filter` (empty: all).
 std::vector<CheckResult> run_all(const std::string& filter = "");

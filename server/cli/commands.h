@@ -29,4 +29,11 @@ struct MeasureOptions {
 };
 int run_measure(const MeasureOptions& o);
 
+struct ShapesOptions {
+  std::string out_dir;
+  int horse_tooth_spheres = 11;
+  int spherical_cone_spheres = 3;
+};
+int run_shapes(const ShapesOptions& o);
+
 }  // namespace demcal::cli

@@ -47,6 +47,22 @@ json measurement_json(const dem::ReposeMeasurement& m) {
 
 json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r) {
   json j = measurement_json(r.measurement);
+  if (r.box) {
+    // The box's angle is the slope left in the box, seen along y; the pile that flowed out
+    // onto the plate is kept under "outflow_pile".
+    json outflow = j;
+    const dem::BoxSlopeMeasurement& b = r.box_slope;
+    j = json::object();
+    j["angle_deg"] = b.angle * kDegPerRad;
+    j["angle_y_deg"] = b.angle * kDegPerRad;
+    j["angle_x_deg"] = nullptr;
+    j["angle_stderr_deg"] = b.angle_stderr * kDegPerRad;
+    j["box_slope"] = flank_json(b.fit);
+    j["sub_spheres_left_in_box"] = b.n_inside;
+    j["pile_height_mm"] = outflow["pile_height_mm"];
+    j["pile_diameter_mm"] = outflow["pile_diameter_mm"];
+    j["outflow_pile"] = outflow;
+  }
   j["name"] = job.name;
   j["scenario"] = job.scenario;
   j["seed"] = job.def.seed;
@@ -85,6 +101,21 @@ void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTe
     std::snprintf(line, sizeof line, "%.6f,%d,%.4f,%d,%d,%.9e,%.9e,%.9e,%.6e\n", s.t, s.phase,
                   s.wall_z * kMmPerM, s.plate_contacts, s.contacts, s.ke_trans, s.ke_rot, s.pe,
                   s.max_speed);
+    out << line;
+  }
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void write_dump(const std::filesystem::path& path, const dem::ReposeTestResult& r) {
+  std::ofstream out(path);
+  const dem::VtuPoints& p = r.points;
+  out << "ITEM: TIMESTEP\n" << r.steps << "\nITEM: NUMBER OF ATOMS\n" << p.position.size()
+      << "\nITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n-1 1\nITEM: ATOMS id type mol radius x y z vx vy vz\n";
+  char line[320];
+  for (size_t k = 0; k < p.position.size(); ++k) {
+    std::snprintf(line, sizeof line, "%zu %d %d %.9e %.9e %.9e %.9e %.6e %.6e %.6e\n", k + 1, p.species[k] + 1,
+                  p.body[k] + 1, p.radius[k], p.position[k].x(), p.position[k].y(), p.position[k].z(),
+                  p.velocity[k].x(), p.velocity[k].y(), p.velocity[k].z());
     out << line;
   }
   if (!out) throw std::runtime_error("cannot write " + path.string());

@@ -17,6 +17,9 @@ nlohmann::json measurement_json(const dem::ReposeMeasurement& m);
 nlohmann::json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r);
 void write_text(const std::filesystem::path& path, const std::string& text);
 void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r);
+/// Final state as a LAMMPS-style dump (ITEM: ATOMS id type mol radius x y z vx vy vz), so that
+/// `demcal measure` and other engines' tools read demcal's piles too.
+void write_dump(const std::filesystem::path& path, const dem::ReposeTestResult& r);
 void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMeasurement& m);
 
 }  // namespace demcal::cli

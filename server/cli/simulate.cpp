@@ -73,6 +73,7 @@ int run_simulate(const SimulateOptions& o) {
     write_timeseries_csv(fs::path(o.out_dir) / "timeseries.csv", r);
     write_silhouette_csv(fs::path(o.out_dir) / "silhouette.csv", r.measurement);
     dem::write_vtu((fs::path(o.out_dir) / "final.vtu").string(), r.points);
+    write_dump(fs::path(o.out_dir) / "final.dump", r);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
