@@ -77,8 +77,8 @@ TEST(SimulateJob, BadInputNamesTheField) {
   EXPECT_EQ(field_of(d), "species.S.material");
 
   d = sphere_job();
-  d["composition"]["HT"] = 10;
-  EXPECT_EQ(field_of(d), "composition.HT");
+  d["composition"]["XX"] = 10;
+  EXPECT_EQ(field_of(d), "composition.XX");
 
   d = sphere_job();
   d["container"].erase("inner_diameter_mm");

@@ -29,8 +29,15 @@ TEST(Shapes, HorseToothSpheresLieInsideTheSolid) {
   EXPECT_LE(g.report.union_volume, g.report.solid_volume * 1.002);
   EXPECT_GT(g.report.iou, 0.0);
   EXPECT_LE(g.report.iou, 1.0);
-  EXPECT_LE(g.report.extent.maxCoeff(), d.H + 1e-9);
-  EXPECT_NEAR(g.report.extent.minCoeff(), d.T, 1e-6);
+  // In the solid's own frame the spheres stay within its H × W2 × T box.
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (size_t k = 0; k < g.spheres.radii.size(); ++k) {
+    lo = lo.cwiseMin(g.spheres.centres[k] - Vec3::Constant(g.spheres.radii[k]));
+    hi = hi.cwiseMax(g.spheres.centres[k] + Vec3::Constant(g.spheres.radii[k]));
+  }
+  EXPECT_LE(hi.x() - lo.x(), d.W2 + 1e-12);
+  EXPECT_LE(hi.y() - lo.y(), d.H + 1e-12);
+  EXPECT_NEAR(hi.z() - lo.z(), d.T, 1e-12);
   // Steiner volume of the solid against a voxel count of the inside test.
   SphereSet none;
   const OverlapVolumes ov = overlap_volumes(
