@@ -34,6 +34,16 @@ int main(int argc, char** argv) {
   shapes->add_option("--spherical-cone-spheres", sha.spherical_cone_spheres, "Sub-spheres of the spherical cone")
       ->check(CLI::Range(2, 64));
 
+  demcal::cli::CalibrateOptions cal;
+  auto* calibrate = app.add_subcommand("calibrate", "Calibrate rolling-friction coefficients from measured angles");
+  calibrate->add_option("job", cal.job_path, "Calibration job (JSON)")->required()->check(CLI::ExistingFile);
+  calibrate->add_option("--out", cal.out_dir, "Output folder (calibration.json, report.md, figures, runs/)")->required();
+  calibrate->add_option("--set", cal.sets, "Override a job field: key.path=value (repeatable)");
+  calibrate->add_flag("--replay", cal.replay, "Use the paper's simulated tables instead of the DEM");
+  calibrate->add_option("--workers", cal.workers, "Simulations at once (default: the job's dem.workers)")
+      ->check(CLI::Range(1, 256));
+  calibrate->add_flag("--quiet", cal.quiet, "No progress on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -44,5 +54,6 @@ int main(int argc, char** argv) {
   if (*verify) return demcal::cli::run_verify(ver);
   if (*measure) return demcal::cli::run_measure(mea);
   if (*shapes) return demcal::cli::run_shapes(sha);
+  if (*calibrate) return demcal::cli::run_calibrate(cal);
   return 2;
 }

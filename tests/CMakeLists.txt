@@ -5,7 +5,9 @@ function(demcal_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE demcal_cli GTest::gtest GTest::gtest_main)
   demcal_warnings(${name})
+  # Passive OpenMP waiting: tests run side by side, and spinning threads would starve each other.
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
+                       ENVIRONMENT OMP_WAIT_POLICY=PASSIVE
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()
 
@@ -19,3 +21,8 @@ demcal_test(cli_test integration calibrate/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE DEMCAL_BINARY="$<TARGET_FILE:demcal>")
 add_dependencies(cli_test demcal)
 demcal_test(shapes_test unit dem/shapes_test.cpp)
+demcal_test(data_test unit calibrate/data_test.cpp)
+demcal_test(cache_test unit calibrate/cache_test.cpp)
+demcal_test(solvers_test unit calibrate/solvers_test.cpp)
+demcal_test(methods_test unit calibrate/methods_test.cpp)
+demcal_test(replay_test unit calibrate/replay_test.cpp)

@@ -1,10 +1,10 @@
-#include "server/cli/result_json.h"
+#include "calibrate/io/result_files.h"
 
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
-namespace demcal::cli {
+namespace demcal::io {
 
 using nlohmann::json;
 using dem::kDegPerRad;
@@ -45,7 +45,7 @@ json measurement_json(const dem::ReposeMeasurement& m) {
   return j;
 }
 
-json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r) {
+json repose_result_json(const SimulateJob& job, const dem::ReposeTestResult& r) {
   json j = measurement_json(r.measurement);
   if (r.box) {
     // The box's angle is the slope left in the box, seen along y; the pile that flowed out
@@ -135,4 +135,4 @@ void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMe
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-}  // namespace demcal::cli
+}  // namespace demcal::io

@@ -10,11 +10,11 @@
 #include "calibrate/io/simulate_job.h"
 #include "dem/scenarios/repose_test.h"
 
-namespace demcal::cli {
+namespace demcal::io {
 
 /// The measurement part of result.json (angles in degrees, lengths in mm).
 nlohmann::json measurement_json(const dem::ReposeMeasurement& m);
-nlohmann::json repose_result_json(const io::SimulateJob& job, const dem::ReposeTestResult& r);
+nlohmann::json repose_result_json(const SimulateJob& job, const dem::ReposeTestResult& r);
 void write_text(const std::filesystem::path& path, const std::string& text);
 void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r);
 /// Final state as a LAMMPS-style dump (ITEM: ATOMS id type mol radius x y z vx vy vz), so that
@@ -22,4 +22,4 @@ void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTe
 void write_dump(const std::filesystem::path& path, const dem::ReposeTestResult& r);
 void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMeasurement& m);
 
-}  // namespace demcal::cli
+}  // namespace demcal::io

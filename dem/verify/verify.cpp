@@ -21,8 +21,24 @@ CheckResult make_check(std::string name, std::string quantity, double expected, 
 
 std::vector<CheckResult> run_all(const std::string& filter) {
   std::vector<CheckResult> all;
-  for (auto* group : {&contact_checks, &rolling_checks, &system_checks, &clump_checks}) {
-    for (CheckResult& c : (*group)()) {
+  // Every check name starts with one of its group's prefixes; a filter that starts with a
+  // prefix runs only the groups that own it. Any other filter runs every group.
+  const std::pair<std::vector<std::string>, std::vector<CheckResult> (*)()> groups[] = {
+      {{"hertz", "restitution", "oblique"}, &contact_checks},
+      {{"rolling", "incline", "at_rest"}, &rolling_checks},
+      {{"energy"}, &system_checks},
+      {{"clump"}, &clump_checks}};
+  auto owns = [&](const std::vector<std::string>& prefixes) {
+    for (const std::string& p : prefixes) {
+      if (filter.rfind(p, 0) == 0) return true;
+    }
+    return false;
+  };
+  bool any_owner = false;
+  for (const auto& g : groups) any_owner = any_owner || owns(g.first);
+  for (const auto& [prefixes, group] : groups) {
+    if (any_owner && !owns(prefixes)) continue;
+    for (CheckResult& c : group()) {
       if (filter.empty() || c.name.find(filter) != std::string::npos) all.push_back(std::move(c));
     }
   }

@@ -36,4 +36,14 @@ struct ShapesOptions {
 };
 int run_shapes(const ShapesOptions& o);
 
+struct CalibrateOptions {
+  std::string job_path;
+  std::string out_dir;
+  std::vector<std::string> sets;
+  bool replay = false;
+  int workers = 0;  ///< 0 = the job's dem.workers
+  bool quiet = false;
+};
+int run_calibrate(const CalibrateOptions& o);
+
 }  // namespace demcal::cli

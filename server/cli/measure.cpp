@@ -4,7 +4,7 @@
 #include "calibrate/io/lammps_dump.h"
 #include "dem/errors.h"
 #include "server/cli/commands.h"
-#include "server/cli/result_json.h"
+#include "calibrate/io/result_files.h"
 
 namespace demcal::cli {
 
@@ -19,7 +19,7 @@ int run_measure(const MeasureOptions& o) {
   dem::ReposeSettings rs;
   rs.plate_z = o.plate_z_mm * 1e-3;
   const dem::ReposeMeasurement m = dem::measure_repose(pile, rs);
-  nlohmann::json j = measurement_json(m);
+  nlohmann::json j = io::measurement_json(m);
   j["n_sub_spheres"] = pile.center.size();
   j["source"] = o.dump_path;
   std::cout << j.dump(2) << "\n";

@@ -8,7 +8,7 @@
 #include "calibrate/io/json_reader.h"
 #include "calibrate/io/simulate_job.h"
 #include "server/cli/commands.h"
-#include "server/cli/result_json.h"
+#include "calibrate/io/result_files.h"
 
 namespace demcal::cli {
 
@@ -67,13 +67,13 @@ int run_simulate(const SimulateOptions& o) {
   }
   if (!o.quiet) std::fprintf(stderr, "\n");
 
-  const json result = repose_result_json(job, r);
+  const json result = io::repose_result_json(job, r);
   try {
-    write_text(fs::path(o.out_dir) / "result.json", result.dump(2) + "\n");
-    write_timeseries_csv(fs::path(o.out_dir) / "timeseries.csv", r);
-    write_silhouette_csv(fs::path(o.out_dir) / "silhouette.csv", r.measurement);
+    io::write_text(fs::path(o.out_dir) / "result.json", result.dump(2) + "\n");
+    io::write_timeseries_csv(fs::path(o.out_dir) / "timeseries.csv", r);
+    io::write_silhouette_csv(fs::path(o.out_dir) / "silhouette.csv", r.measurement);
     dem::write_vtu((fs::path(o.out_dir) / "final.vtu").string(), r.points);
-    write_dump(fs::path(o.out_dir) / "final.dump", r);
+    io::write_dump(fs::path(o.out_dir) / "final.dump", r);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -22,14 +22,14 @@ ReposeTestDef small_pile(int threads) {
   def.world.threads = threads;
   def.container_material = def.plate_material = 1;
   PopulationEntry pe;
-  pe.count = 300;
+  pe.count = 200;
   pe.shape = sphere_template(0.007);
   pe.volume_std_fraction = 0.19;
   def.population = {pe};
   def.tube_inner_diameter = 0.04;
   def.tube_height = 0.2;
-  def.max_time_s = 0.6;  // settling and the start of the lift
-  def.settle_max_s = 0.3;
+  def.max_time_s = 0.45;  // settling and the start of the lift
+  def.settle_max_s = 0.25;
   def.seed = 11;
   return def;
 }

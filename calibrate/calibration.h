@@ -1,0 +1,91 @@
+// Calibration of rolling-friction coefficients against measured angles of repose.
+//
+// Methods (calibrate/methods/): "detailed" (the paper's: each self coefficient on its
+// single-shape experiment, then each cross coefficient on its two-shape experiment with the self
+// coefficients fixed), "unified" (one coefficient for every pair, on the mixed experiment),
+// "joint" (all six at once, least squares over every calibration experiment).
+// Solvers (calibrate/solvers/): "surrogate" (a sweep with replicates, a linear, quadratic or
+// Gaussian-process fit, its root, then one confirming simulation at the root) and "nlopt"
+// (a derivative-free NLopt algorithm on the squared residual, common random numbers).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "calibrate/data/measured.h"
+#include "calibrate/simulator.h"
+
+namespace demcal::calib {
+
+struct Bounds {
+  double lo = 0.005, hi = 0.18;  ///< the paper's literature range for maize (unit: dimensionless)
+};
+
+struct CalibrationSettings {
+  std::string method = "detailed";    ///< detailed | unified | joint
+  std::string solver = "surrogate";   ///< surrogate | nlopt
+  std::string fit = "linear";         ///< surrogate fit: linear | quadratic | gp
+  std::vector<double> sweep;          ///< surrogate sweep points; empty = 4 evenly in the bounds (replay: the table's values)
+  std::map<std::string, std::vector<double>> sweeps;  ///< per pair ("HT-S") or "all": overrides sweep
+  std::string algorithm = "LN_BOBYQA";  ///< NLopt algorithm name for solver nlopt
+  int max_evaluations = 12;           ///< per coefficient (nlopt) (unit: parameter values)
+  int replicates = 2;                 ///< packing seeds per parameter value
+  double confidence = 0.95;           ///< level of every interval
+  std::string observable = "angle";   ///< what is matched: angle (mean of x and y) by default
+  Bounds default_bounds;
+  std::map<std::string, Bounds> bounds;  ///< per pair ("HT-S") or "all" for unified
+  ParamValues fixed;                  ///< start/fixed values for pairs not being fitted
+  std::vector<std::string> validate;  ///< experiments predicted with the result (held out)
+  double sim_std_floor = 0.1;         ///< lower bound on the simulation std estimate (unit: deg)
+};
+
+struct SweepPoint {
+  double mu = 0;                      ///< (unit: dimensionless)
+  std::vector<double> values;         ///< observable per replicate (unit: deg)
+  double mean = 0;
+};
+
+struct CoefficientResult {
+  std::string pair;                   ///< "HT-SC", or "all" for unified
+  std::string experiment;             ///< calibrated on
+  double target = 0, target_std_error = 0;  ///< measured mean and its standard error (unit: deg)
+  double value = 0;                   ///< the root / best value (unit: dimensionless)
+  double lo = 0, hi = 0;              ///< confidence interval, within bounds (unit: dimensionless)
+  bool identifiable = true;           ///< false: "not determined by these data"; [lo, hi] is the range allowed
+  std::string note;                   ///< e.g. why not determined, bound hits, paper inconsistencies
+  double sim_std = 0;                 ///< simulation std of one run (unit: deg)
+  double slope = 0;                   ///< d observable / d mu at the root (unit: deg)
+  std::string fit;                    ///< surrogate fit used, with its coefficients in words
+  std::vector<double> fit_coefficients;
+  std::vector<SweepPoint> sweep;
+  double confirm = 0;                 ///< simulated mean at the value (confirming run) (unit: deg)
+  int requests = 0, simulations = 0;  ///< parameter-value × replicate evaluations; actual runs
+};
+
+struct ValidationRow {
+  std::string experiment;
+  double measured = 0, simulated = 0, simulated_std = 0;  ///< (unit: deg)
+  double relative_error = 0;          ///< |sim − meas| / meas (unit: dimensionless)
+  int replicates = 0;
+};
+
+struct CalibrationResult {
+  std::string method, solver, simulator;
+  ParamValues coefficients;           ///< the full six-pair table that results
+  std::vector<CoefficientResult> steps;  ///< one per fitted coefficient (joint: one per pair)
+  std::vector<ValidationRow> validation;
+  int requests = 0, simulations = 0;
+  double wall_s = 0;
+  std::vector<std::string> notes;
+};
+
+struct CalibrationProgress {
+  std::string phase;                  ///< e.g. "detailed: HT-SC on HT+SC-Al"
+  int done = 0, planned = 0;          ///< evaluation requests
+};
+
+CalibrationResult run_calibration(const CalibrationSettings& settings, const MeasuredDataSet& data, Simulator& sim,
+                                  const std::function<void(const CalibrationProgress&)>& progress = {});
+
+}  // namespace demcal::calib

@@ -1,0 +1,286 @@
+// The detailed method (the paper's §4.1) and the one-coefficient step every 1-D method uses.
+//
+// Order: the three self pairs first, each on its single-shape experiment (HT-HT on HT-Al,
+// SC-SC on SC-Al, S-S on S-Al), then the three cross pairs on the two-shape experiments with
+// the self coefficients fixed at the values just found (HT-S on HT+S, SC-S on SC+S, HT-SC on
+// HT+SC). Experiments are found by composition and role, not by name, so any data set in the
+// interchange format works; a pair with no such experiment keeps its fixed value, and a pair
+// the data do not determine passes the middle of its allowed interval on to the later steps
+// (a root picked out of noise would bias every step after it). Both are said in the notes.
+//
+// One coefficient step (calibrate_coefficient):
+//  * surrogate: the whole sweep (values × replicates) in one batch, the simulation std pooled
+//    over replicates (or, with one replicate, from the fit residuals with dof = n − p), floored
+//    at settings.sim_std_floor; the fit, its root, the inverse-prediction interval and the
+//    identifiability verdict; then a confirming batch at the value found. The interval's band
+//    is z·sqrt(se_target² + sim_std²/replicates + var_fit(mu)): the middle term is the packing
+//    offset that common random numbers put on every sweep value alike, which the regression
+//    variance of iid samples would leave out;
+//  * nlopt: NLopt on the simulator itself (solvers/root_nlopt.cpp), the interval from a local
+//    linear fit of the points it evaluated.
+// Where the data set carries the paper's printed fit for the experiment, the step's note
+// compares it with this fit (this is how the Eq. 23 intercept typo shows up).
+#include <algorithm>
+#include <cmath>
+
+#include "calibrate/methods/method.h"
+#include "calibrate/simulators/replay_simulator.h"
+#include "calibrate/solvers/identifiability.h"
+#include "calibrate/solvers/root_nlopt.h"
+#include "calibrate/solvers/surrogate.h"
+#include "dem/errors.h"
+
+namespace demcal::calib::detail {
+
+namespace {
+
+void add(std::string& note, const std::string& more) {
+  if (!more.empty()) note += (note.empty() ? "" : "; ") + more;
+}
+
+/// Simulates `mus` × replicates in one batch; points with no successful run are dropped.
+std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const Experiment& e, const ParamValues& base,
+                                const std::vector<double>& mus, const std::string& phase, std::string& note) {
+  const int R = ctx.settings.replicates;
+  std::vector<EvalRequest> batch;
+  for (double mu : mus)
+    for (int k = 0; k < R; ++k) batch.push_back({e.id, with_value(base, pair, mu), k});
+  const std::vector<Observation> obs = ctx.evaluate(batch, phase);
+  std::vector<SweepPoint> pts;
+  int failed = 0, unsettled = 0;
+  std::string first_error;
+  for (std::size_t i = 0; i < mus.size(); ++i) {
+    SweepPoint p;
+    p.mu = mus[i];
+    for (int k = 0; k < R; ++k) {
+      const Observation& o = obs[i * R + k];
+      if (o.ok) {
+        p.values.push_back(o.get(ctx.settings.observable));
+        unsettled += o.settled ? 0 : 1;
+      } else {
+        ++failed;
+        if (first_error.empty()) first_error = o.error;
+      }
+    }
+    if (p.values.empty()) continue;
+    double sum = 0;
+    for (double v : p.values) sum += v;
+    p.mean = sum / static_cast<double>(p.values.size());
+    pts.push_back(p);
+  }
+  if (unsettled > 0)
+    add(note, std::to_string(unsettled) + " of " + std::to_string(batch.size()) +
+                  " runs had not come to rest at their time limit; their angles are used as measured");
+  if (failed > 0) add(note, std::to_string(failed) + " of " + std::to_string(batch.size()) + " runs failed (" + first_error + ")");
+  if (pts.empty()) throw SimulationError(phase + ": every run failed: " + first_error);
+  return pts;
+}
+
+std::string paper_comparison(const RunContext& ctx, const Experiment& e, const SurrogateFit* fit,
+                             const std::vector<SweepPoint>& pts, double target) {
+  const std::optional<PrintedFit> pf = printed_paper_fit(ctx.data, e.id);
+  if (!pf || pf->slope == 0) return "";
+  const double printed_root = (target - pf->intercept) / pf->slope;
+  std::string n = "the paper's printed fit (" + pf->equation + "), y = " + fmt(pf->slope, 5) + "x + " +
+                  fmt(pf->intercept, 5) + ", gives mu = " + fmt(printed_root, 3) + " at " + fmt(target);
+  bool same_points = fit && fit->kind == "linear" && pf->rolling.size() == pts.size();
+  for (std::size_t i = 0; same_points && i < pts.size(); ++i) same_points = std::abs(pts[i].mu - pf->rolling[i]) < 1e-9;
+  if (same_points) {
+    const double a = fit->coefficients[0], b = fit->coefficients[1];
+    const double root = (target - a) / b;
+    const bool intercept_off = std::abs(pf->intercept - a) > 0.05, slope_off = std::abs(pf->slope - b) > 0.01 * std::abs(b);
+    if (intercept_off || slope_off) {
+      n += std::string("; its ") + (intercept_off ? (slope_off ? "slope and intercept disagree" : "intercept disagrees")
+                                                  : "slope disagrees") +
+           " with the least-squares line through the same points, y = " + fmt(b, 5) + "x + " + fmt(a, 5) +
+           " (root " + fmt(root, 4) + ")";
+    } else {
+      n += ", as the least-squares line through the same points does";
+    }
+  }
+  if (!pf->inconsistency.empty()) n += "; data file: " + pf->inconsistency;
+  return n;
+}
+
+}  // namespace
+
+int planned_requests(const CalibrationSettings& s, const std::string& pair) {
+  if (s.solver == "nlopt") return (s.max_evaluations + 2) * s.replicates;
+  return (static_cast<int>(sweep_for(s, pair, bounds_for(s, pair)).size()) + 1) * s.replicates;
+}
+
+CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair, const Experiment& e,
+                                        const ParamValues& base, const std::string& phase) {
+  const CalibrationSettings& s = ctx.settings;
+  const Bounds b = bounds_for(s, pair);
+  const Target t = target_of(ctx, e);
+  const int requests0 = ctx.sim.requests(), simulations0 = ctx.sim.simulations_run();
+  CoefficientResult r;
+  r.pair = pair;
+  r.experiment = e.id;
+  r.target = t.mean;
+  r.target_std_error = t.se;
+  std::string note = t.note;
+
+  SurrogateFit fit;
+  Interval iv;
+  double value = 0;
+  bool root_found = false;
+  if (s.solver == "surrogate") {
+    std::vector<double> sweep = sweep_for(s, pair, b);
+    // A replay answers exactly only at its table's own values: sweep those unless told otherwise.
+    const auto* replay = dynamic_cast<const ReplaySimulator*>(&ctx.sim);
+    if (replay && !has_explicit_sweep(s, pair) && replay->tables().count(e.id)) {
+      sweep = replay->tables().at(e.id).rolling;
+      add(note, "sweep = the replayed table's own values (" + replay->tables().at(e.id).source + ")");
+    }
+    for (double mu : sweep)
+      if (mu < b.lo || mu > b.hi) {
+        add(note, "sweep value " + fmt(mu) + " lies outside the bounds [" + fmt(b.lo) + ", " + fmt(b.hi) + "]; it informs the fit only");
+        break;
+      }
+    r.sweep = observe(ctx, pair, e, base, sweep, phase + ": sweep", note);
+    const std::size_t need = s.fit == "quadratic" ? 3 : 2;
+    if (r.sweep.size() < need)
+      throw SimulationError(phase + ": only " + std::to_string(r.sweep.size()) + " sweep values gave a result, the " +
+                            s.fit + " fit needs " + std::to_string(need) + " (" + note + ")");
+    std::vector<Sample> samples;
+    for (const SweepPoint& p : r.sweep)
+      for (double v : p.values) samples.push_back({p.mu, v});
+    int dof = 0;
+    double sd = pooled_replicate_std(r.sweep, &dof);
+    std::string how = "pooled over the replicates of " + std::to_string(r.sweep.size()) + " values";
+    if (dof == 0) {
+      sd = polynomial_residual_std(samples, s.fit == "quadratic" ? 2 : 1, &dof);
+      how = "from the fit residuals, dof = " + std::to_string(std::max(dof, 0));
+    }
+    if (sd < s.sim_std_floor) how += ", raised to the floor " + fmt(s.sim_std_floor, 3) + " from " + fmt(sd, 3);
+    r.sim_std = std::max(sd, s.sim_std_floor);
+    add(note, "simulation std " + fmt(r.sim_std, 3) + " (" + how + ")");
+    fit = fit_surrogate(s.fit, samples, r.sim_std * r.sim_std);
+    const RootResult root = find_root(fit, t.mean, b.lo, b.hi);
+    add(note, root.note);
+    root_found = root.found;
+    value = root.mu;
+    // Common random numbers: every sweep value shares replicate k's packing offset, so the
+    // fitted level carries sim_std²/replicates beyond the regression variance.
+    const double se_eff = std::sqrt(t.se * t.se + r.sim_std * r.sim_std / s.replicates);
+    iv = inverse_prediction_interval(fit, t.mean, se_eff, b.lo, b.hi, ctx.z);
+  } else {
+    NloptRootProblem p;
+    p.algorithm = s.algorithm;
+    p.lo = b.lo;
+    p.hi = b.hi;
+    p.target = t.mean;
+    p.target_se = t.se;
+    p.replicates = s.replicates;
+    p.max_evaluations = s.max_evaluations;
+    p.sim_std_floor = s.sim_std_floor;
+    p.z = ctx.z;
+    int step = 0;
+    const NloptRootResult res = nlopt_root(p, [&](const std::vector<double>& mus) {
+      std::string failures;
+      const std::vector<SweepPoint> pts =
+          observe(ctx, pair, e, base, mus, phase + ": nlopt evaluation " + std::to_string(++step), failures);
+      if (pts.size() != mus.size()) throw SimulationError(phase + ": a value gave no successful run: " + failures);
+      std::vector<std::vector<double>> v;
+      for (const SweepPoint& q : pts) v.push_back(q.values);
+      return v;
+    });
+    r.sweep = res.points;
+    r.sim_std = res.sim_std;
+    fit = res.local_fit;
+    iv = res.interval;
+    value = res.value;
+    root_found = res.converged;
+    r.confirm = res.best_mean;
+    add(note, "NLopt " + s.algorithm + ": " + res.stop + " after " + std::to_string(res.evaluations) +
+                  " values; tolerance " + fmt(res.tolerance, 3) + "; the confirming value is the optimiser's best run");
+    add(note, res.note);
+  }
+
+  IdentifiabilityInput in;
+  in.fit_lo = fit.predict(b.lo);
+  in.fit_hi = fit.predict(b.hi);
+  in.lo = b.lo;
+  in.hi = b.hi;
+  in.target = t.mean;
+  in.target_se = t.se;
+  in.sim_std = r.sim_std;
+  in.replicates = s.replicates;
+  in.z = ctx.z;
+  in.interval = iv;
+  in.observable = s.observable;
+  for (const SweepPoint& p : r.sweep) {
+    in.mus.push_back(p.mu);
+    in.values.push_back(p.mean);
+  }
+  const Identifiability id = assess_identifiability(in);
+  r.identifiable = id.identifiable;
+  r.lo = id.lo;
+  r.hi = id.hi;
+  r.value = root_found || id.identifiable ? value : 0.5 * (id.lo + id.hi);
+  r.slope = fit.derivative(r.value);
+  r.fit = fit.describe();
+  r.fit_coefficients = fit.coefficients;
+  add(note, id.note);
+  std::string held;
+  for (const auto& [p, v] : base)
+    if (p != pair && pair != "all" && involves(e, p)) held += (held.empty() ? "" : ", ") + p + " = " + fmt(v);
+  if (!held.empty())
+    add(note, "the interval is conditional on " + held + " as fixed; their own uncertainty is not propagated (the "
+              "joint method does that)");
+  if (iv.hull && id.note.find(iv.note) == std::string::npos) add(note, iv.note);
+
+  if (s.solver == "surrogate") {
+    std::string failures;
+    const std::vector<SweepPoint> c = observe(ctx, pair, e, base, {r.value}, phase + ": confirming run", failures);
+    add(note, failures);
+    r.confirm = c.front().mean;
+    const double band = ctx.z * std::sqrt(t.se * t.se + r.sim_std * r.sim_std / s.replicates);
+    if (r.identifiable && std::abs(r.confirm - t.mean) > band)
+      add(note, "the confirming run gives " + fmt(r.confirm) + ", off the target " + fmt(t.mean) +
+                    " by more than the noise band " + fmt(band, 3) + ": the surrogate does not hold near the root");
+  }
+  add(note, paper_comparison(ctx, e, &fit, r.sweep, t.mean));
+  r.note = note;
+  r.requests = ctx.sim.requests() - requests0;
+  r.simulations = ctx.sim.simulations_run() - simulations0;
+  return r;
+}
+
+void run_detailed(RunContext& ctx, CalibrationResult& out) {
+  struct Step {
+    std::string pair;
+    std::set<std::string> species;
+  };
+  const std::vector<Step> steps = {{"HT-HT", {"HT"}},     {"SC-SC", {"SC"}},     {"S-S", {"S"}},
+                                   {"HT-S", {"HT", "S"}}, {"SC-S", {"SC", "S"}}, {"HT-SC", {"HT", "SC"}}};
+  std::vector<const Experiment*> exps;
+  for (const Step& st : steps) {
+    std::string several;
+    exps.push_back(find_experiment(ctx.data, st.species, "calibration", &several));
+    if (!several.empty()) out.notes.push_back(st.pair + ": " + several);
+    if (!exps.back()) continue;
+    target_of(ctx, *exps.back());  // a missing observable is an input error before any run
+    ctx.plan(planned_requests(ctx.settings, st.pair));
+  }
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const std::string& pair = steps[i].pair;
+    if (!exps[i]) {
+      std::string sp;
+      for (const std::string& x : steps[i].species) sp += (sp.empty() ? "" : "+") + x;
+      out.notes.push_back(pair + ": the data set has no calibration experiment of " + sp +
+                          " alone; the pair keeps its fixed value " + fmt(out.coefficients[pair]));
+      continue;
+    }
+    CoefficientResult r =
+        calibrate_coefficient(ctx, pair, *exps[i], out.coefficients, "detailed: " + pair + " on " + exps[i]->id);
+    out.coefficients[pair] = table_value(r);
+    if (!r.identifiable)
+      r.note += "; the later steps and the table keep the middle of the allowed interval, " + fmt(out.coefficients[pair]);
+    out.steps.push_back(r);
+  }
+}
+
+}  // namespace demcal::calib::detail

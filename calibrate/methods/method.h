@@ -1,0 +1,78 @@
+// Internal helpers shared by the calibration methods (not part of the library's API).
+#pragma once
+
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "calibrate/calibration.h"
+
+namespace demcal::calib::detail {
+
+/// What one run of a method shares: its inputs, the simulator, and the progress bookkeeping.
+class RunContext {
+ public:
+  RunContext(const CalibrationSettings& settings, const MeasuredDataSet& data, Simulator& sim,
+             const std::function<void(const CalibrationProgress&)>& progress);
+
+  /// One simulator batch, reported to the progress callback as `phase`.
+  std::vector<Observation> evaluate(const std::vector<EvalRequest>& batch, const std::string& phase);
+  void plan(int requests) { planned_ += requests; }  ///< add to the planned total
+  void finish(const std::string& phase);             ///< last report: planned = done
+
+  const CalibrationSettings& settings;
+  const MeasuredDataSet& data;
+  Simulator& sim;
+  double z = 1.96;  ///< two-sided normal quantile of settings.confidence
+
+ private:
+  const std::function<void(const CalibrationProgress&)>& progress_;
+  int done_ = 0, planned_ = 0;
+};
+
+struct Target {
+  double mean = 0, se = 0;  ///< (unit: deg)
+  std::string note;         ///< e.g. "no spread given; pooled measurement std used"
+};
+
+/// The measured target of settings.observable, its standard error (where the experiment gives
+/// no spread, the pooled std of the data set's replicated measurements of the same observable).
+Target target_of(const RunContext& ctx, const Experiment& e);
+
+std::set<std::string> species_of(const Experiment& e);
+/// The first experiment whose species are exactly `species` and whose role is `role` (or any
+/// role when `role` is empty); nullptr when none. A note is set when several match.
+const Experiment* find_experiment(const MeasuredDataSet& data, const std::set<std::string>& species,
+                                  const std::string& role, std::string* note = nullptr);
+/// Does experiment e involve the pair ("HT-S": both species present; "HT-HT": HT present)?
+bool involves(const Experiment& e, const std::string& pair);
+
+Bounds bounds_for(const CalibrationSettings& s, const std::string& pair);
+std::vector<double> sweep_for(const CalibrationSettings& s, const std::string& pair, const Bounds& b);
+/// Does the user give a sweep for this pair (settings.sweeps or settings.sweep)?
+bool has_explicit_sweep(const CalibrationSettings& s, const std::string& pair);
+/// Every pair at settings.fixed, 0.05 where not given.
+ParamValues initial_table(const CalibrationSettings& s);
+/// `base` with `pair` set to mu ("all": every pair).
+ParamValues with_value(ParamValues base, const std::string& pair, double mu);
+/// "S-HT" → "HT-S"; throws InputError{field, …} for anything that is not a pair.
+std::string canonical_pair_name(const std::string& name, const std::string& field);
+
+/// One coefficient fitted on one experiment with the solver of the settings (surrogate sweep
+/// and confirming run, or NLopt on the simulator), with interval and identifiability verdict.
+CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair, const Experiment& e,
+                                        const ParamValues& base, const std::string& phase);
+/// Requests calibrate_coefficient is expected to make (for the progress total).
+int planned_requests(const CalibrationSettings& s, const std::string& pair);
+/// The value a later step and the final table use: the value if identifiable, else the middle
+/// of the allowed interval.
+double table_value(const CoefficientResult& r);
+
+void run_detailed(RunContext& ctx, CalibrationResult& out);
+void run_unified(RunContext& ctx, CalibrationResult& out);
+void run_joint(RunContext& ctx, CalibrationResult& out);
+/// The unified method's experiment: all species of the data set, in the aluminium cylinder.
+const Experiment* unified_experiment(const MeasuredDataSet& data, std::string* note = nullptr);
+
+}  // namespace demcal::calib::detail

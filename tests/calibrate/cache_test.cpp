@@ -1,0 +1,73 @@
+// The evaluation cache: a stored evaluation comes back for the same job only, survives
+// reopening the file, and lets the DEM simulator skip a finished simulation.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "calibrate/cache/eval_cache.h"
+#include "calibrate/simulators/dem_simulator.h"
+
+namespace demcal::calib {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_db(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("demcal_" + name + "_" + std::to_string(::getpid()) + ".db");
+  fs::remove(p);
+  return p;
+}
+
+TEST(EvalCache, RoundTripAndReopen) {
+  const fs::path db = temp_db("cache");
+  {
+    EvalCache c(db.string());
+    EXPECT_FALSE(c.find("{\"a\":1}"));
+    c.store("{\"a\":1}", "E1", "{\"angle_deg\":20}", 3.5);
+    const auto hit = c.find("{\"a\":1}");
+    ASSERT_TRUE(hit);
+    EXPECT_EQ(hit->result_json, "{\"angle_deg\":20}");
+    EXPECT_EQ(hit->wall_s, 3.5);
+    EXPECT_FALSE(c.find("{\"a\":2}"));
+  }
+  EvalCache again(db.string());
+  EXPECT_EQ(again.size(), 1);
+  EXPECT_TRUE(again.find("{\"a\":1}"));
+  EXPECT_EQ(EvalCache::key_of("x"), EvalCache::key_of("x"));
+  EXPECT_NE(EvalCache::key_of("x"), EvalCache::key_of("y"));
+  fs::remove(db);
+}
+
+TEST(DemSimulator, SecondRequestComesFromTheCache) {
+  std::ifstream in("examples/paper/paper-maize-2020.json");
+  const MeasuredDataSet data = parse_measured_data(nlohmann::json::parse(in), "paper");
+  const fs::path db = temp_db("dem");
+  EvalCache cache(db.string());
+  DemSettings s;
+  s.stiffness_scale = 0.001;
+  s.count_scale = 0.06;  // 51 spheres: seconds
+  DemSimulator sim(data, s, &cache);
+  ParamValues p;
+  for (const std::string& name : pair_names()) p[name] = 0.1;
+  const EvalRequest r{"S-Al", p, 0};
+  const Observation first = sim.evaluate({r})[0];
+  ASSERT_TRUE(first.ok) << first.error;
+  EXPECT_FALSE(first.cached);
+  EXPECT_EQ(sim.simulations_run(), 1);
+  const Observation second = sim.evaluate({r})[0];
+  EXPECT_TRUE(second.cached);
+  EXPECT_EQ(sim.simulations_run(), 1);
+  EXPECT_EQ(second.angle, first.angle);
+  // A different coefficient is a different job.
+  p["S-S"] = 0.12;
+  EXPECT_NE(sim.job_for(r).dump(), sim.job_for({"S-Al", p, 0}).dump());
+  // The job carries the explicit stiffness scale and the scaled seed count.
+  const auto job = sim.job_for(r);
+  EXPECT_EQ(job["time"]["stiffness_scale"], 0.001);
+  EXPECT_EQ(job["composition"]["S"], 51);
+  fs::remove(db);
+}
+
+}  // namespace
+}  // namespace demcal::calib

@@ -1,0 +1,326 @@
+// The detailed, unified and joint methods on the analytic simulator, whose roots are known:
+// recovered values within a tolerance computed from the noise and the slopes, intervals that
+// cover the truth, the non-identifiable pair reported so, whole sweeps sent as one batch,
+// cancellation, and input errors that name their field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "calibrate/calibration.h"
+#include "calibrate/simulators/analytic_simulator.h"
+#include "dem/errors.h"
+
+namespace demcal::calib {
+namespace {
+
+constexpr double kNoise = 0.3;    // simulation std per replicate (unit: deg)
+constexpr double kMeasStd = 0.3;  // measurement std, n = 6 (unit: deg)
+
+// Paper-like responses: self pairs steep on their own experiment, cross pairs on the mixtures,
+// HT-S almost without effect (the paper's Eq. 22 case).
+std::map<std::string, AnalyticResponse> responses(double saturation = 0) {
+  auto r = [&](double base, std::map<std::string, double> slopes) {
+    AnalyticResponse a;
+    a.base = base;
+    a.slopes = std::move(slopes);
+    a.saturation = saturation;
+    a.noise_std = kNoise;
+    return a;
+  };
+  return {{"HT-Al", r(18, {{"HT-HT", 80}})},
+          {"SC-Al", r(13, {{"SC-SC", 110}})},
+          {"S-Al", r(5, {{"S-S", 110}})},
+          {"HT+S-Al", r(10, {{"HT-HT", 40}, {"S-S", 30}, {"HT-S", 0.5}})},
+          {"SC+S-Al", r(8, {{"SC-SC", 30}, {"S-S", 40}, {"SC-S", 35}})},
+          {"HT+SC-Al", r(12, {{"HT-HT", 50}, {"SC-SC", 40}, {"HT-SC", 20}})},
+          {"MIX-Al", r(20, {{"HT-HT", 12}, {"SC-SC", 12}, {"S-S", 12}, {"HT-S", 12}, {"SC-S", 12}, {"HT-SC", 12}})},
+          {"MIX-Glass", r(22, {{"HT-HT", 12}, {"SC-SC", 12}, {"S-S", 12}, {"HT-S", 12}, {"SC-S", 12}, {"HT-SC", 12}})}};
+}
+
+const ParamValues kTruth = {{"HT-HT", 0.025}, {"SC-SC", 0.06}, {"S-S", 0.12},
+                            {"HT-S", 0.05},   {"SC-S", 0.15},  {"HT-SC", 0.07}};
+
+// Measured targets are the noise-free responses at the truth.
+MeasuredDataSet data_for(const AnalyticSimulator& sim, const ParamValues& truth = kTruth) {
+  MeasuredDataSet d;
+  d.source = "analytic";
+  auto add = [&](const std::string& id, std::map<std::string, int> comp, const std::string& role,
+                 const std::string& container = "aluminum_cylinder") {
+    Experiment e;
+    e.id = id;
+    e.container = container;
+    e.composition = std::move(comp);
+    e.role = role;
+    Observable o;
+    o.mean = sim.expected(id, truth);
+    o.std = kMeasStd;
+    o.n = 6;
+    e.observed["angle"] = o;
+    d.experiments.push_back(e);
+  };
+  add("HT-Al", {{"HT", 845}}, "calibration");
+  add("SC-Al", {{"SC", 845}}, "calibration");
+  add("S-Al", {{"S", 845}}, "calibration");
+  add("HT+S-Al", {{"HT", 200}, {"S", 200}}, "calibration");
+  add("SC+S-Al", {{"SC", 200}, {"S", 200}}, "calibration");
+  add("HT+SC-Al", {{"HT", 200}, {"SC", 200}}, "calibration");
+  add("MIX-Al", {{"HT", 366}, {"SC", 394}, {"S", 85}}, "validation");
+  add("MIX-Glass", {{"HT", 366}, {"SC", 394}, {"S", 85}}, "validation", "organic_glass_box");
+  return d;
+}
+
+const CoefficientResult& step(const CalibrationResult& r, const std::string& pair) {
+  for (const CoefficientResult& c : r.steps)
+    if (c.pair == pair) return c;
+  throw std::runtime_error("no step " + pair);
+}
+
+// The root of a linear response in `pair` with the other pairs at `table`: what a step that
+// holds them fixed aims at, and what its (conditional) interval must cover.
+double conditional_root(const AnalyticSimulator& sim, const CoefficientResult& c, ParamValues table) {
+  table[c.pair] = 0;
+  const double f0 = sim.expected(c.experiment, table);
+  table[c.pair] = 1;
+  return (c.target - f0) / (sim.expected(c.experiment, table) - f0);
+}
+
+// Root error budget of the detailed method: with common random numbers the packing noise
+// shifts a whole sweep by the mean of its replicates' draws (std σ/√R), giving a root error of
+// that over the slope; a cross pair also inherits the self errors through their slopes.
+struct Tolerances {
+  std::map<std::string, double> tol;
+  explicit Tolerances(int R) {
+    const double shift = 3 * kNoise / std::sqrt(R);
+    tol["HT-HT"] = shift / 80;
+    tol["SC-SC"] = shift / 110;
+    tol["S-S"] = shift / 110;
+    tol["SC-S"] = (shift + 30 * tol["SC-SC"] + 40 * tol["S-S"]) / 35;
+    tol["HT-SC"] = (shift + 50 * tol["HT-HT"] + 40 * tol["SC-SC"]) / 20;
+  }
+};
+
+TEST(Methods, DetailedRecoversKnownRootsWithEveryFit) {
+  for (const std::string fit : {"linear", "quadratic", "gp"}) {
+    AnalyticSimulator sim(responses());
+    const MeasuredDataSet d = data_for(sim);
+    CalibrationSettings s;
+    s.fit = fit;
+    s.replicates = 3;
+    s.sweep = {0.005, 0.05, 0.1, 0.14, 0.18};
+    std::vector<CalibrationProgress> seen;
+    const CalibrationResult r = run_calibration(s, d, sim, [&](const CalibrationProgress& p) { seen.push_back(p); });
+    const Tolerances t(s.replicates);
+    for (const auto& [pair, tol] : t.tol) {
+      const CoefficientResult& c = step(r, pair);
+      EXPECT_NEAR(c.value, kTruth.at(pair), tol) << fit << " " << pair;
+      EXPECT_TRUE(c.identifiable) << fit << " " << pair << ": " << c.note;
+      const double aim = conditional_root(sim, c, r.coefficients);
+      EXPECT_LE(c.lo, aim) << fit << " " << pair;
+      EXPECT_GE(c.hi, aim) << fit << " " << pair;
+      EXPECT_DOUBLE_EQ(r.coefficients.at(pair), c.value);
+      EXPECT_NEAR(c.sim_std, kNoise, 0.3) << "pooled over replicates";
+    }
+    // HT-S barely moves its angle: not determined, the table keeps the middle of the range.
+    const CoefficientResult& hts = step(r, "HT-S");
+    EXPECT_FALSE(hts.identifiable) << fit;
+    EXPECT_NE(hts.note.find("not determined"), std::string::npos);
+    EXPECT_NEAR(r.coefficients.at("HT-S"), 0.5 * (hts.lo + hts.hi), 1e-12);
+    // One batch per sweep, one per confirming run, one for the validation set.
+    EXPECT_EQ(sim.batches(), 6 * 2 + 1) << fit;
+    EXPECT_EQ(r.requests, 6 * (5 + 1) * 3 + 2 * 3);
+    ASSERT_EQ(r.validation.size(), 2u);
+    EXPECT_LT(r.validation[0].relative_error, 0.05);
+    ASSERT_FALSE(seen.empty());
+    EXPECT_EQ(seen.back().done, r.requests);
+    EXPECT_EQ(seen.back().planned, r.requests);
+    EXPECT_EQ(seen.back().phase, "done");
+    EXPECT_EQ(seen[seen.size() - 2].phase, "validation");
+    for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i].done, seen[i - 1].done);
+  }
+}
+
+TEST(Methods, IntervalsCoverAtAboutTheirLevel) {
+  // 40 packings (seeds) × 5 identifiable pairs: a 95 % interval should miss about 10 times.
+  int covered = 0, total = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    AnalyticSimulator sim(responses(), 1000 * seed);
+    CalibrationSettings s;
+    s.replicates = 3;
+    const CalibrationResult r = run_calibration(s, data_for(sim), sim);
+    for (const CoefficientResult& c : r.steps) {
+      if (c.pair == "HT-S") {
+        EXPECT_FALSE(c.identifiable) << "seed " << seed;
+        continue;
+      }
+      const double aim = conditional_root(sim, c, r.coefficients);
+      covered += c.lo <= aim && aim <= c.hi;
+      ++total;
+    }
+  }
+  EXPECT_EQ(total, 200);
+  EXPECT_GE(covered, 0.88 * total);
+}
+
+TEST(Methods, NoiseFreeLinearResponsesGiveExactRoots) {
+  auto resp = responses();
+  for (auto& [id, a] : resp) a.noise_std = 0;
+  AnalyticSimulator sim(resp);
+  CalibrationSettings s;
+  s.replicates = 1;
+  s.sim_std_floor = 0;
+  const CalibrationResult r = run_calibration(s, data_for(sim), sim);
+  for (const std::string p : {"HT-HT", "SC-SC", "S-S", "SC-S", "HT-SC"}) EXPECT_NEAR(step(r, p).value, kTruth.at(p), 1e-9) << p;
+}
+
+TEST(Methods, DetailedWithNloptFindsTheRoots) {
+  AnalyticSimulator sim(responses());
+  CalibrationSettings s;
+  s.solver = "nlopt";
+  s.replicates = 4;
+  s.max_evaluations = 15;
+  const CalibrationResult r = run_calibration(s, data_for(sim), sim);
+  const Tolerances t(s.replicates);
+  for (const auto& [pair, tol] : t.tol) {
+    const CoefficientResult& c = step(r, pair);
+    // The optimiser stops within a quarter of the noise band of the target: add that.
+    const double stop = 0.25 * std::sqrt(c.target_std_error * c.target_std_error + c.sim_std * c.sim_std / 4) / std::abs(c.slope);
+    EXPECT_NEAR(c.value, kTruth.at(pair), tol + stop) << pair << ": " << c.note;
+    const double aim = conditional_root(sim, c, r.coefficients);
+    EXPECT_LE(c.lo, aim) << pair;
+    EXPECT_GE(c.hi, aim) << pair;
+  }
+  EXPECT_FALSE(step(r, "HT-S").identifiable);
+}
+
+TEST(Methods, UnifiedRecoversTheCommonValue) {
+  AnalyticSimulator sim(responses());
+  // Measured MIX-Al made with one value for every pair.
+  ParamValues common;
+  for (const std::string& p : pair_names()) common[p] = 0.09;
+  const MeasuredDataSet d = data_for(sim, common);
+  CalibrationSettings s;
+  s.method = "unified";
+  s.replicates = 4;
+  const CalibrationResult r = run_calibration(s, d, sim);
+  ASSERT_EQ(r.steps.size(), 1u);
+  const CoefficientResult& u = r.steps[0];
+  EXPECT_EQ(u.experiment, "MIX-Al");
+  EXPECT_NEAR(u.value, 0.09, 3 * kNoise / std::sqrt(4.0) / 72);
+  EXPECT_NEAR(u.slope, 72, 1e-6);
+  EXPECT_LE(u.lo, 0.09);
+  EXPECT_GE(u.hi, 0.09);
+  for (const std::string& p : pair_names()) EXPECT_DOUBLE_EQ(r.coefficients.at(p), u.value);
+  ASSERT_EQ(r.validation.size(), 2u);  // MIX-Al (flagged as fitted on) and MIX-Glass
+  EXPECT_NEAR(r.validation[1].simulated, sim.expected("MIX-Glass", common), 3 * kNoise / 2 + 72 * 0.01);
+}
+
+TEST(Methods, JointRecoversAllPairsAndFlagsTheFlatOne) {
+  AnalyticSimulator sim(responses());
+  CalibrationSettings s;
+  s.method = "joint";
+  s.replicates = 3;
+  s.max_evaluations = 40;
+  const CalibrationResult r = run_calibration(s, data_for(sim), sim);
+  ASSERT_EQ(r.steps.size(), 6u);
+  for (const CoefficientResult& c : r.steps) {
+    if (c.pair == "HT-S") continue;
+    EXPECT_TRUE(c.identifiable) << c.pair << ": " << c.note;
+    EXPECT_LE(c.lo, kTruth.at(c.pair)) << c.pair;
+    EXPECT_GE(c.hi, kTruth.at(c.pair)) << c.pair;
+    EXPECT_LT(c.hi - c.lo, 0.08) << c.pair;
+  }
+  const Tolerances t(s.replicates);
+  EXPECT_NEAR(step(r, "HT-HT").value, 0.025, t.tol.at("HT-HT") + 0.002);
+  EXPECT_NEAR(step(r, "SC-S").slope, 35, 1e-6);  // the most sensitive experiment's column
+  EXPECT_EQ(step(r, "SC-S").experiment, "SC+S-Al");
+  const CoefficientResult& hts = step(r, "HT-S");
+  EXPECT_FALSE(hts.identifiable);
+  EXPECT_DOUBLE_EQ(hts.lo, s.default_bounds.lo);
+  EXPECT_DOUBLE_EQ(hts.hi, s.default_bounds.hi);
+}
+
+TEST(Methods, JointWithOneExperimentFitsOnePair) {
+  AnalyticSimulator sim(responses());
+  MeasuredDataSet d = data_for(sim);
+  std::erase_if(d.experiments, [](const Experiment& e) { return e.id != "HT-Al"; });
+  CalibrationSettings s;
+  s.method = "joint";
+  s.replicates = 3;
+  const CalibrationResult r = run_calibration(s, d, sim);
+  ASSERT_EQ(r.steps.size(), 1u);
+  EXPECT_EQ(r.steps[0].pair, "HT-HT");
+  EXPECT_NEAR(r.steps[0].value, 0.025, 3 * kNoise / std::sqrt(3.0) / 80 + 0.001);
+  EXPECT_DOUBLE_EQ(r.coefficients.at("SC-S"), 0.05);  // involved nowhere: the fixed value
+  int kept = 0;
+  for (const std::string& n : r.notes) kept += n.find("no calibration experiment involves it") != std::string::npos;
+  EXPECT_EQ(kept, 5);
+}
+
+TEST(Methods, MissingExperimentKeepsTheFixedValue) {
+  AnalyticSimulator sim(responses());
+  MeasuredDataSet d = data_for(sim);
+  std::erase_if(d.experiments, [](const Experiment& e) { return e.id == "HT+S-Al"; });
+  CalibrationSettings s;
+  s.fixed["S-HT"] = 0.07;  // any spelling of the pair
+  const CalibrationResult r = run_calibration(s, d, sim);
+  EXPECT_EQ(r.steps.size(), 5u);
+  EXPECT_DOUBLE_EQ(r.coefficients.at("HT-S"), 0.07);
+  bool noted = false;
+  for (const std::string& n : r.notes) noted = noted || n.find("HT-S: the data set has no calibration experiment") == 0;
+  EXPECT_TRUE(noted);
+}
+
+TEST(Methods, CancellationStopsEverySolver) {
+  for (const std::string method : {"detailed", "joint"})
+    for (const std::string solver : {"surrogate", "nlopt"}) {
+      AnalyticSimulator sim(responses());
+      sim.cancel_after(20);
+      CalibrationSettings s;
+      s.method = method;
+      s.solver = solver;
+      EXPECT_THROW(run_calibration(s, data_for(sim), sim), Cancelled) << method << " " << solver;
+    }
+}
+
+TEST(Methods, BadSettingsNameTheirField) {
+  AnalyticSimulator sim(responses());
+  const MeasuredDataSet d = data_for(sim);
+  auto field_of = [&](const CalibrationSettings& s) {
+    try {
+      run_calibration(s, d, sim);
+    } catch (const InputError& e) {
+      return e.field;
+    }
+    return std::string("(no error)");
+  };
+  CalibrationSettings s;
+  s.method = "bayesian";
+  EXPECT_EQ(field_of(s), "calibration.method");
+  s = {};
+  s.fit = "spline";
+  EXPECT_EQ(field_of(s), "calibration.fit");
+  s = {};
+  s.bounds["HT-S"] = {0.1, 0.05};
+  EXPECT_EQ(field_of(s), "calibration.bounds.HT-S");
+  s = {};
+  s.fixed["HT-XX"] = 0.1;
+  EXPECT_EQ(field_of(s), "calibration.fixed.HT-XX");
+  s = {};
+  s.solver = "nlopt";
+  s.algorithm = "LD_MMA";
+  EXPECT_EQ(field_of(s), "calibration.algorithm");
+  s = {};
+  s.validate = {"MIX-Steel"};
+  EXPECT_EQ(field_of(s), "calibration.validate[0]");
+  s = {};
+  s.fit = "quadratic";
+  s.sweep = {0.01, 0.1};
+  EXPECT_EQ(field_of(s), "calibration.sweep");
+  s = {};
+  s.observable = "discharge_time";
+  EXPECT_EQ(field_of(s), "calibration.observable");
+  EXPECT_EQ(sim.requests(), 0);  // nothing simulated for a bad job
+}
+
+}  // namespace
+}  // namespace demcal::calib
