@@ -141,6 +141,9 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
     const std::int64_t w = r.integer("workers", 1);
     if (w < 1 || w > 256) throw InputError("dem.workers", "must be in [1, 256]");
     ds.workers = static_cast<int>(w);
+    const std::int64_t th = r.integer("threads", 1);
+    if (th < 1 || th > 256) throw InputError("dem.threads", "must be in [1, 256]");
+    ds.threads = static_cast<int>(th);
     r.finish();
   }
   job.cache_path = top.string("cache", "");  // relative to the working directory, like --out

@@ -145,7 +145,8 @@ Observation DemSimulator::run_one(const EvalRequest& r) {
       return o;
     }
   }
-  const io::SimulateJob sj = io::parse_simulate_job(job);
+  io::SimulateJob sj = io::parse_simulate_job(job);
+  sj.def.world.threads = settings_.threads;  // does not change the result (docs/architecture.md)
   const auto t0 = std::chrono::steady_clock::now();
   const dem::ReposeTestResult res = dem::run_repose_test(sj.def, {}, stop_);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -27,6 +27,7 @@ struct DemSettings {
   std::string rolling_model = "cdt";
   std::string lever_arm = "centre_of_mass";
   int workers = 1;                 ///< simulations at once
+  int threads = 1;                 ///< OpenMP threads inside each simulation
   std::string runs_dir;            ///< when set, each run's files go to runs_dir/<cache key>/
 };
 

@@ -23,18 +23,10 @@ using nlohmann::json;
 
 int run_calibrate(const CalibrateOptions& o) {
   json doc;
-  {
-    std::ifstream in(o.job_path);
-    doc = json::parse(in, nullptr, false);
-    if (doc.is_discarded()) {
-      std::cerr << "error: " << o.job_path << ": not valid JSON\n";
-      return 2;
-    }
-  }
+  if (!load_job(o.job_path, o.sets, doc)) return 2;
   io::CalibrateJob job;
   calib::MeasuredDataSet data;
   try {
-    for (const std::string& s : o.sets) io::apply_override(doc, s);
     if (o.replay) doc["simulator"] = "replay";
     job = io::parse_calibrate_job(doc, fs::path(o.job_path).parent_path().string());
     if (o.workers > 0) job.dem.workers = o.workers;

@@ -2,10 +2,16 @@
 // (0 success, 1 failure of the run or a failed check, 2 bad input).
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <string>
 #include <vector>
 
 namespace demcal::cli {
+
+/// Reads a JSON job file and applies the --set overrides; on failure prints the reason
+/// (naming the file and field) and returns false, and the command exits with code 2.
+bool load_job(const std::string& path, const std::vector<std::string>& sets, nlohmann::json& doc);
 
 struct SimulateOptions {
   std::string job_path;

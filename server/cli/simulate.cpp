@@ -23,17 +23,9 @@ const char* phase_name(int p) { return p == 0 ? "settle" : p == 1 ? "lift" : "re
 
 int run_simulate(const SimulateOptions& o) {
   json doc;
-  {
-    std::ifstream in(o.job_path);
-    doc = json::parse(in, nullptr, false);
-    if (doc.is_discarded()) {
-      std::cerr << "error: " << o.job_path << ": not valid JSON\n";
-      return 2;
-    }
-  }
+  if (!load_job(o.job_path, o.sets, doc)) return 2;
   io::SimulateJob job;
   try {
-    for (const std::string& s : o.sets) io::apply_override(doc, s);
     job = io::parse_simulate_job(doc, fs::path(o.job_path).parent_path().string());
   } catch (const InputError& e) {
     std::cerr << "error: " << o.job_path << ": " << e.field << ": " << e.rule << "\n";
