@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -96,6 +97,41 @@ TEST(Cli, VerifyJsonListsPassingChecks) {
     }
     EXPECT_TRUE(t["pass"].get<bool>());
   }
+}
+
+}  // namespace
+
+namespace {
+
+// `demcal calibrate` on the replay jobs reproduces the paper's arithmetic: least-squares roots
+// of Tables 8, 6 and 9 at the measured angles, and HT–S not determined (Eq. 22).
+TEST(Cli, CalibrateReplayReproducesThePaper) {
+  const fs::path out = temp_dir("replay");
+  CmdResult r = run("calibrate examples/calibrate/replay-detailed.json --quiet --out " + (out / "d").string());
+  ASSERT_EQ(r.rc, 0) << r.output;
+  std::ifstream in(out / "d" / "calibration.json");
+  const json d = json::parse(in);
+  std::map<std::string, json> by_pair;
+  for (const json& c : d["coefficients"]) by_pair[c["pair"]] = c;
+  // Least squares through Table 8 at the mean of the five (x + y)/2 replicates (23.673 deg).
+  const double x8[] = {0.01, 0.05, 0.10, 0.15}, y8[] = {23.31, 23.61, 23.89, 24.07};
+  double xm = 0, ym = 0, sxy = 0, sxx = 0;
+  for (int k = 0; k < 4; ++k) xm += x8[k] / 4, ym += y8[k] / 4;
+  for (int k = 0; k < 4; ++k) sxy += (x8[k] - xm) * (y8[k] - ym), sxx += (x8[k] - xm) * (x8[k] - xm);
+  const double target = (22.88 + 23.02 + 23.88 + 24.49 + 22.42 + 23.17 + 24.48 + 23.96 + 24.10 + 24.33) / 10;
+  EXPECT_NEAR(by_pair["HT-SC"]["value"].get<double>(), xm + (target - ym) / (sxy / sxx), 1e-6);
+  EXPECT_NEAR(by_pair["HT-SC"]["value"].get<double>(), 0.0683, 0.001);
+  EXPECT_NEAR(by_pair["SC-S"]["value"].get<double>(), 0.1695, 0.001);
+  EXPECT_FALSE(by_pair["HT-S"]["identifiable"].get<bool>());
+  EXPECT_EQ(d["simulations"], 0);
+
+  r = run("calibrate examples/calibrate/replay-unified.json --quiet --out " + (out / "u").string());
+  ASSERT_EQ(r.rc, 0) << r.output;
+  std::ifstream in2(out / "u" / "calibration.json");
+  const json u = json::parse(in2);
+  // Eq. 25's least-squares line through Table 9 at 27.16 deg.
+  EXPECT_NEAR(u["coefficients"][0]["value"].get<double>(), (27.16 - 20.50625) / 71.875, 1e-4);
+  fs::remove_all(out);
 }
 
 }  // namespace
