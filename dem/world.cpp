@@ -446,13 +446,14 @@ int World::n_touching_pairs() const {
   return c;
 }
 
-Energies World::energies() const {
+Energies World::energies(bool with_elastic) const {
   Energies e;
   for (int b = 0; b < n_bodies(); ++b) {
     e.kinetic_translation += 0.5 * m_[b] * v_[b].squaredNorm();
     e.kinetic_rotation += 0.5 * w_[b].dot(L_[b]);
     e.potential -= m_[b] * def_.gravity.dot(x_[b]);
   }
+  if (!with_elastic) return e;
   const int ns = static_cast<int>(def_.species.size());
   for (const PairContact& pc : pairs_) {
     if (!pc.touching) continue;

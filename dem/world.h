@@ -128,7 +128,9 @@ class World {
   /// Number of bodies with at least one sub-sphere touching wall k.
   int bodies_touching_wall(int k) const;
   int n_touching_pairs() const;
-  Energies energies() const;
+  /// Kinetic and potential energy; the Hertz elastic energy too when `with_elastic` (it queries
+  /// every contact and every wall, so time series that do not need it leave it out).
+  Energies energies(bool with_elastic = true) const;
   /// FNV-1a hash of every body's position, velocity, angular momentum and orientation bits.
   std::uint64_t state_hash() const;
 

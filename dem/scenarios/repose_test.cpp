@@ -221,15 +221,13 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
     ts.wall_z = world.wall(lift_k).displacement.z();
     ts.plate_contacts = world.bodies_touching_wall(plate_k);
     ts.contacts = world.n_touching_pairs();
-    double ke_t = 0, ke_r = 0, pe = 0;
+    double ke_t = 0, pe = 0;
     for (int b = 0; b < world.n_bodies(); ++b) {
       ke_t += 0.5 * world.mass(b) * world.velocity(b).squaredNorm();
       pe += world.mass(b) * 9.81 * (world.position(b).z() - plate_z());
     }
-    const Energies e = world.energies();
-    ke_r = e.kinetic_rotation;
     ts.ke_trans = ke_t;
-    ts.ke_rot = ke_r;
+    ts.ke_rot = world.energies(false).kinetic_rotation;
     ts.pe = pe;
     ts.max_speed = v_max;
     res.series.push_back(ts);
