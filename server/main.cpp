@@ -44,6 +44,19 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 256));
   calibrate->add_flag("--quiet", cal.quiet, "No progress on stderr");
 
+  demcal::cli::ServeOptions srv;
+  auto* serve = app.add_subcommand("serve", "Run the calibration service: REST API, job store, status page");
+  serve->add_option("--port", srv.port, "TCP port")->check(CLI::Range(1, 65535));
+  serve->add_option("--bind", srv.bind, "Address to listen on (other than loopback needs --token)");
+  serve->add_option("--db", srv.db, "SQLite file of jobs, evaluations and the evaluation cache");
+  serve->add_option("--jobs-dir", srv.jobs_dir, "Folder of the jobs' files (default: jobs/ beside the database)");
+  serve->add_option("--web", srv.web_root, "Folder of the status page (default: the built one)");
+  serve->add_option("--token", srv.token, "Bearer token required on POST requests (or DEMCAL_TOKEN)");
+  serve->add_option("--workers", srv.workers, "Jobs run at once")->check(CLI::Range(1, 64));
+  serve->add_option("--sim-workers", srv.sim_workers, "Simulations at once per calibration (default: the job's dem.workers)")
+      ->check(CLI::Range(0, 256));
+  serve->add_flag("--quiet", srv.quiet, "No request log");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,5 +68,6 @@ int main(int argc, char** argv) {
   if (*measure) return demcal::cli::run_measure(mea);
   if (*shapes) return demcal::cli::run_shapes(sha);
   if (*calibrate) return demcal::cli::run_calibrate(cal);
+  if (*serve) return demcal::cli::run_serve(srv);
   return 2;
 }

@@ -32,7 +32,11 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
   const std::string kind = top.string("kind", "calibrate");
   if (kind != "calibrate") throw InputError("kind", "must be 'calibrate' for demcal calibrate (got '" + kind + "')");
   job.name = top.string("name", "");
-  job.data_path = resolve(top.string("data"), base_dir);
+  if (top.has("data") && doc["data"].is_object()) {
+    job.data_inline = doc["data"];  // the data set itself (the service accepts it inline)
+  } else {
+    job.data_path = resolve(top.string("data"), base_dir);
+  }
   job.simulator = top.string("simulator", "dem");
   if (job.simulator != "dem" && job.simulator != "replay") {
     throw InputError("simulator", "must be dem or replay (got '" + job.simulator + "')");
@@ -149,6 +153,13 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
   job.cache_path = top.string("cache", "");  // relative to the working directory, like --out
   top.finish();
   return job;
+}
+
+calib::MeasuredDataSet load_job_data(const CalibrateJob& job) {
+  calib::MeasuredDataSet data = job.data_path.empty() ? calib::parse_measured_data(job.data_inline, "data")
+                                                      : calib::load_measured_data(job.data_path);
+  for (const std::string& id : job.settings.validate) data.experiment(id);
+  return data;
 }
 
 }  // namespace demcal::io

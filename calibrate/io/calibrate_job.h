@@ -13,7 +13,8 @@ namespace demcal::io {
 
 struct CalibrateJob {
   std::string name;
-  std::string data_path;            ///< measured data set (interchange format), resolved
+  std::string data_path;            ///< measured data set (interchange format), resolved; "" when inline
+  nlohmann::json data_inline;       ///< the data set given in the job itself (null when a path)
   std::string simulator = "dem";    ///< dem | replay
   std::string cache_path;           ///< SQLite file of the evaluation cache ("" = none)
   calib::CalibrationSettings settings;
@@ -22,5 +23,9 @@ struct CalibrateJob {
 
 /// Throws InputError{field, rule}; relative paths are taken from base_dir.
 CalibrateJob parse_calibrate_job(const nlohmann::json& doc, const std::string& base_dir = ".");
+
+/// The job's measured data set (from its file or inline), with every `validate` experiment
+/// checked to exist; throws InputError.
+calib::MeasuredDataSet load_job_data(const CalibrateJob& job);
 
 }  // namespace demcal::io

@@ -134,6 +134,12 @@ json DemSimulator::job_for(const EvalRequest& r) const {
 }
 
 Observation DemSimulator::run_one(const EvalRequest& r) {
+  Observation o = simulate_or_look_up(r);
+  if (hooks_.on_result) hooks_.on_result(r, o);
+  return o;
+}
+
+Observation DemSimulator::simulate_or_look_up(const EvalRequest& r) {
   ++requests_;
   const json job = job_for(r);
   const std::string text = job.dump();
@@ -148,7 +154,7 @@ Observation DemSimulator::run_one(const EvalRequest& r) {
   io::SimulateJob sj = io::parse_simulate_job(job);
   sj.def.world.threads = settings_.threads;  // does not change the result (docs/architecture.md)
   const auto t0 = std::chrono::steady_clock::now();
-  const dem::ReposeTestResult res = dem::run_repose_test(sj.def, {}, stop_);
+  const dem::ReposeTestResult res = dem::run_repose_test(sj.def, hooks_.on_step, stop_);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++simulations_;
   const json result = io::repose_result_json(sj, res);

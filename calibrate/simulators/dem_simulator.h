@@ -10,11 +10,13 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "calibrate/cache/eval_cache.h"
 #include "calibrate/data/measured.h"
 #include "calibrate/simulator.h"
+#include "dem/scenarios/repose_test.h"
 
 namespace demcal::calib {
 
@@ -41,16 +43,26 @@ class DemSimulator : public Simulator {
   int simulations_run() const override { return simulations_; }
   int requests() const override { return requests_; }
 
+  /// Observers (optional; called from the worker threads, so they must be thread-safe):
+  /// `on_step` with the running simulation's progress, `on_result` after each request.
+  struct Hooks {
+    std::function<void(const dem::Progress&)> on_step;
+    std::function<void(const EvalRequest&, const Observation&)> on_result;
+  };
+  void set_hooks(Hooks hooks) { hooks_ = std::move(hooks); }
+
   /// The simulate job of a request (what is run, and the cache key's text).
   nlohmann::json job_for(const EvalRequest& r) const;
   const DemSettings& settings() const { return settings_; }
 
  private:
   Observation run_one(const EvalRequest& r);
+  Observation simulate_or_look_up(const EvalRequest& r);
   const MeasuredDataSet& data_;
   DemSettings settings_;
   EvalCache* cache_;
   const std::atomic<bool>* stop_;
+  Hooks hooks_;
   std::atomic<int> simulations_{0}, requests_{0};
 };
 

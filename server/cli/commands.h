@@ -52,4 +52,17 @@ struct CalibrateOptions {
 };
 int run_calibrate(const CalibrateOptions& o);
 
+struct ServeOptions {
+  int port = 8080;
+  std::string bind = "127.0.0.1";
+  std::string db = "var/demcal.db";
+  std::string jobs_dir;  ///< "" = jobs/ beside the database
+  std::string web_root;  ///< "" = the built status page
+  std::string token;
+  int workers = 1;       ///< jobs at once
+  int sim_workers = 0;   ///< simulations at once per calibration (0 = the job's dem.workers)
+  bool quiet = false;
+};
+int run_serve(const ServeOptions& o);
+
 }  // namespace demcal::cli

@@ -1,0 +1,61 @@
+// Jobs as the CLI and the service run them: a job document (kind simulate or calibrate) is
+// checked completely before anything runs (prepare_job, which throws InputError naming the field
+// and the rule), then executed into an output folder with optional observers and a stop flag.
+// `demcal simulate`, `demcal calibrate` and the service's runner share this code, so a job
+// gives the same files whichever way it was submitted.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "calibrate/cache/eval_cache.h"
+#include "calibrate/data/measured.h"
+#include "calibrate/io/calibrate_job.h"
+#include "calibrate/io/simulate_job.h"
+
+namespace demcal::jobs {
+
+struct JobProgress {
+  std::string phase;          ///< "settle", "lift", "rest" for a simulation; the method's step for a calibration
+  int done = 0, planned = 0;  ///< evaluation requests answered / planned (a simulation: 0 or 1 of 1)
+  int simulations = 0, cached = 0;
+  double sim_time_s = 0, sim_end_s = 0;  ///< the latest running simulation's clock and its limit (unit: s)
+};
+
+struct JobHooks {
+  const std::atomic<bool>* stop = nullptr;  ///< set → the job throws demcal::Cancelled within a step batch
+  /// Called from worker threads, possibly concurrently: must be thread-safe.
+  std::function<void(const JobProgress&)> progress;
+  std::function<void(const calib::EvalRequest&, const calib::Observation&)> evaluation;
+};
+
+struct PreparedJob {
+  std::string kind;  ///< simulate | calibrate
+  std::string name;
+  io::SimulateJob simulate;
+  io::CalibrateJob calibrate;
+  calib::MeasuredDataSet data;  ///< calibrate: the measured data set
+};
+
+/// Parses and checks a job document; relative paths are taken from base_dir. Throws InputError.
+PreparedJob prepare_job(const nlohmann::json& doc, const std::string& base_dir);
+
+struct JobOptions {
+  int threads = 1;                  ///< simulate: OpenMP threads
+  int workers = 0;                  ///< calibrate: simulations at once (0 = the job's dem.workers)
+  calib::EvalCache* cache = nullptr;  ///< calibrate on the DEM: the evaluation cache (none = the job's own)
+};
+
+/// Runs the job; writes its files into out_dir and returns its result document (result.json of
+/// a simulation, calibration.json of a calibration). Throws Cancelled, SimulationError,
+/// InputError (data that only a run can find wrong) or std::runtime_error.
+nlohmann::json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOptions& options,
+                           const JobHooks& hooks = {});
+
+/// The main result file of a job kind ("result.json" or "calibration.json").
+std::string result_file_name(const std::string& kind);
+
+}  // namespace demcal::jobs

@@ -1,0 +1,195 @@
+#include "server/service/runner.h"
+
+#include <chrono>
+#include <filesystem>
+
+#include "calibrate/jobs/execute.h"
+#include "dem/errors.h"
+
+namespace demcal::service {
+
+using nlohmann::json;
+
+namespace {
+
+json progress_json(const jobs::JobProgress& p) {
+  double fraction = 0;
+  if (p.planned > 0 && p.done > 0) fraction = static_cast<double>(p.done) / p.planned;
+  if (p.planned == 1 && p.done == 0 && p.sim_end_s > 0) fraction = std::min(0.99, p.sim_time_s / p.sim_end_s);
+  return {{"phase", p.phase},           {"done", p.done},         {"planned", p.planned},
+          {"fraction", std::min(1.0, fraction)},
+          {"simulations", p.simulations}, {"cached", p.cached},
+          {"sim_time_s", p.sim_time_s},   {"sim_end_s", p.sim_end_s}};
+}
+
+json evaluation_json(const calib::EvalRequest& r, const calib::Observation& o, const std::string& out_dir) {
+  std::string artifact;
+  if (!o.artifact.empty()) artifact = std::filesystem::path(o.artifact).lexically_relative(out_dir).string();
+  return {{"experiment", r.experiment}, {"params", r.params},   {"replicate", r.replicate},
+          {"ok", o.ok},                 {"error", o.error},     {"angle", o.angle},
+          {"angle_x", o.angle_x},       {"angle_y", o.angle_y}, {"pile_height", o.pile_height},
+          {"pile_diameter", o.pile_diameter}, {"settled", o.settled}, {"cached", o.cached},
+          {"wall_s", o.wall_s},         {"artifact", artifact}};
+}
+
+}  // namespace
+
+Runner::Runner(JobStore& store, calib::EvalCache& cache, RunnerOptions options)
+    : store_(store), cache_(cache), options_(std::move(options)) {}
+
+Runner::~Runner() { shutdown(); }
+
+void Runner::start() {
+  for (int k = 0; k < options_.workers; ++k) threads_.emplace_back([this] { loop(); });
+}
+
+void Runner::shutdown() {
+  if (stopping_.exchange(true)) {
+    for (std::thread& t : threads_) if (t.joinable()) t.join();
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [id, a] : active_) a->stop = true;
+  }
+  work_cv_.notify_all();
+  bump();
+  for (std::thread& t : threads_) if (t.joinable()) t.join();
+}
+
+void Runner::wake() { work_cv_.notify_one(); }
+
+void Runner::bump() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++changes_;
+  }
+  change_cv_.notify_all();
+}
+
+std::uint64_t Runner::change_counter() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return changes_;
+}
+
+std::uint64_t Runner::wait_change(std::uint64_t seen, int timeout_ms) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  change_cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return changes_ != seen || stopping_; });
+  return changes_;
+}
+
+bool Runner::cancel(std::int64_t id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = active_.find(id);
+  if (it == active_.end()) return false;
+  it->second->cancel_requested = true;
+  it->second->stop = true;
+  return true;
+}
+
+json Runner::live_progress(std::int64_t id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = active_.find(id);
+  return it == active_.end() ? json() : it->second->progress;
+}
+
+void Runner::loop() {
+  while (!stopping_) {
+    std::optional<JobRecord> job = store_.claim_next();
+    if (!job) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      work_cv_.wait_for(lock, std::chrono::seconds(2));  // also polls, in case a wake-up was missed
+      continue;
+    }
+    run(std::move(*job));
+  }
+}
+
+void Runner::run(JobRecord rec) {
+  auto active = std::make_shared<Active>();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    active_[rec.id] = active;
+    if (stopping_) active->stop = true;
+  }
+  bump();
+  std::string failure;        // a failed simulation inside the job
+  std::mutex failure_mutex;
+  jobs::JobHooks hooks;
+  hooks.stop = &active->stop;
+  hooks.progress = [&](const jobs::JobProgress& p) {
+    const json pj = progress_json(p);
+    bool save = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      active->progress = pj;
+      const auto now = std::chrono::steady_clock::now();
+      if (p.done != active->saved_done || now - active->saved_at > std::chrono::seconds(1)) {
+        active->saved_done = p.done;
+        active->saved_at = now;
+        save = true;
+      }
+    }
+    if (save) store_.set_progress(rec.id, pj);
+    bump();
+  };
+  hooks.evaluation = [&](const calib::EvalRequest& r, const calib::Observation& o) {
+    store_.add_evaluation(rec.id, evaluation_json(r, o, rec.out_dir));
+    if (!o.ok) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (failure.empty()) failure = "simulation of " + r.experiment + " replicate " + std::to_string(r.replicate) + " failed: " + o.error;
+      active->stop = true;
+    }
+  };
+
+  std::string state = "succeeded", error;
+  bool requeue = false;
+  try {
+    store_.clear_evaluations(rec.id);
+    const jobs::PreparedJob job = jobs::prepare_job(rec.document, options_.base_dir);
+    jobs::JobOptions opt;
+    opt.workers = options_.sim_workers;
+    opt.cache = &cache_;
+    jobs::execute_job(job, rec.out_dir, opt, hooks);
+  } catch (const Cancelled&) {
+    std::lock_guard<std::mutex> lock(failure_mutex);
+    if (!failure.empty()) {
+      state = "failed";
+      error = failure;
+    } else if (active->cancel_requested || !stopping_) {
+      state = "cancelled";
+      error = "cancelled";
+    } else {
+      requeue = true;  // shutdown: the next start resumes it
+    }
+  } catch (const InputError& e) {
+    state = "failed";
+    error = e.field + ": " + e.rule;
+  } catch (const std::exception& e) {
+    state = "failed";
+    error = e.what();
+  }
+  {
+    std::lock_guard<std::mutex> lock(failure_mutex);
+    if (state == "succeeded" && !failure.empty()) {
+      state = "failed";
+      error = failure;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!active->progress.empty()) store_.set_progress(rec.id, active->progress);
+  }
+  if (requeue) {
+    store_.requeue(rec.id);
+  } else {
+    store_.finish(rec.id, state, error);
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    active_.erase(rec.id);
+  }
+  bump();
+}
+
+}  // namespace demcal::service
