@@ -26,3 +26,13 @@ demcal_test(cache_test unit calibrate/cache_test.cpp)
 demcal_test(solvers_test unit calibrate/solvers_test.cpp)
 demcal_test(methods_test unit calibrate/methods_test.cpp)
 demcal_test(replay_test unit calibrate/replay_test.cpp)
+
+# The service: a real `demcal serve` on a loopback port, driven over HTTP (tests/api), and the
+# status page in headless Chromium (tests/browser, driven by playwright-core from npm).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(cls ServiceTest ResumeTest)
+  add_test(NAME api.${cls} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_service.${cls}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/api)
+  set_tests_properties(api.${cls} PROPERTIES LABELS api TIMEOUT 900
+                       ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;OMP_WAIT_POLICY=PASSIVE")
+endforeach()

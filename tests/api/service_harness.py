@@ -1,0 +1,145 @@
+"""A real demcal server on a loopback port for the API and browser tests.
+
+The server runs from the repository root (so the jobs' relative data paths resolve as in the
+examples) with its own SQLite file and job folder in a temporary directory.
+"""
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BIN = os.path.abspath(os.environ.get("DEMCAL_BIN", os.path.join(ROOT, "build", "demcal")))
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Server:
+    def __init__(self, workdir, port=None, extra=()):
+        self.workdir = workdir
+        self.port = port or free_port()
+        self.db = os.path.join(workdir, "demcal.db")
+        self.extra = list(extra)
+        self.proc = None
+        self.log = os.path.join(workdir, "server.log")
+
+    @property
+    def url(self):
+        return f"http://127.0.0.1:{self.port}"
+
+    def start(self):
+        with open(self.log, "a") as logf:
+            self.proc = subprocess.Popen(
+                [BIN, "serve", "--port", str(self.port), "--db", self.db, "--jobs-dir", os.path.join(self.workdir, "jobs")]
+                + self.extra,
+                cwd=ROOT, stdout=logf, stderr=subprocess.STDOUT)
+        deadline = time.time() + 20
+        while time.time() < deadline:
+            try:
+                if self.get("/api/v1/health")[0] == 200:
+                    return self
+            except OSError:
+                pass
+            if self.proc.poll() is not None:
+                raise RuntimeError("server exited: " + open(self.log).read())
+            time.sleep(0.05)
+        raise RuntimeError("server did not answer within 20 s")
+
+    def kill9(self):
+        self.proc.send_signal(signal.SIGKILL)
+        self.proc.wait(10)
+
+    def stop(self):
+        if self.proc and self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                return self.proc.wait(30)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        return self.proc.returncode if self.proc else None
+
+    def request(self, method, path, body=None, headers=None, raw=None):
+        data = raw if raw is not None else (None if body is None else json.dumps(body).encode())
+        if method == "POST" and data is None:
+            data = b""
+        req = urllib.request.Request(self.url + path, data=data, method=method, headers=headers or {})
+        if data is not None:
+            req.add_header("Content-Type", "application/json")
+        try:
+            with urllib.request.urlopen(req, timeout=60) as r:
+                text = r.read().decode()
+                return r.status, (json.loads(text) if r.headers.get_content_type() == "application/json" else text), r.headers
+        except urllib.error.HTTPError as e:
+            text = e.read().decode()
+            try:
+                return e.code, json.loads(text), e.headers
+            except ValueError:
+                return e.code, text, e.headers
+
+    def get(self, path):
+        s, b, _ = self.request("GET", path)
+        return s, b
+
+    def post(self, path, body=None, raw=None, headers=None):
+        s, b, _ = self.request("POST", path, body=body, raw=raw, headers=headers)
+        return s, b
+
+    def job(self, job_id):
+        return self.get(f"/api/v1/jobs/{job_id}")[1]
+
+    def wait(self, job_id, predicate, timeout=300, poll=0.1):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            j = self.job(job_id)
+            if predicate(j):
+                return j
+            time.sleep(poll)
+        raise AssertionError(f"job {job_id} did not reach the condition in {timeout} s: {self.job(job_id)}")
+
+    def events(self, job_id, timeout=300):
+        """Reads the job's server-sent events until 'end'; returns [(event, data)]."""
+        out = []
+        req = urllib.request.Request(self.url + f"/api/v1/jobs/{job_id}/events")
+        with urllib.request.urlopen(req, timeout=timeout) as r:
+            event, data = None, []
+            for raw in r:
+                line = raw.decode().rstrip("\n")
+                if line.startswith("event: "):
+                    event = line[7:]
+                elif line.startswith("data: "):
+                    data.append(line[6:])
+                elif line == "" and event:
+                    out.append((event, json.loads("\n".join(data))))
+                    if event == "end":
+                        return out
+                    event, data = None, []
+        return out
+
+
+def load(path):
+    with open(os.path.join(ROOT, path)) as f:
+        return json.load(f)
+
+
+def small_simulation(count=60, max_s=3.0, seed=1):
+    """The paper's S-Al job at 1/100 of the stiffness with a handful of spheres."""
+    job = load("examples/paper/S-Al.json")
+    job["name"] = f"S-Al, {count} spheres, G/100"
+    job["composition"] = {"S": count}
+    job["seed"] = seed
+    job["time"] = {"rayleigh_fraction": 0.2, "stiffness_scale": 0.01, "max_s": max_s}
+    return job
+
+
+def small_calibration():
+    return load("tests/api/tiny_calibration.json")

@@ -1,0 +1,175 @@
+"""API tests against a real `demcal serve` on a loopback port (no mocks).
+
+Each test starts its own server on a fresh SQLite file. The resume test kills the server with
+SIGKILL in the middle of a DEM calibration, starts it again on the same file, and checks with
+the evaluation cache that no finished simulation is repeated and that the result is the one an
+uninterrupted run gives.
+"""
+import json
+import os
+import sqlite3
+import tempfile
+import time
+import sys
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from service_harness import Server, small_calibration, small_simulation
+
+TERMINAL = ("succeeded", "failed", "cancelled")
+
+
+class ServiceTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory(prefix="demcal-api-")
+        self.server = Server(self.tmp.name).start()
+
+    def tearDown(self):
+        self.server.stop()
+        self.tmp.cleanup()
+
+    def submit(self, doc):
+        status, body = self.server.post("/api/v1/jobs", doc)
+        self.assertEqual(status, 201, body)
+        return body["id"]
+
+    # --- contract -------------------------------------------------------------------------
+    def test_health_and_openapi_describe_every_route(self):
+        status, h = self.server.get("/api/v1/health")
+        self.assertEqual(status, 200)
+        self.assertEqual(h["status"], "ok")
+        self.assertEqual(sum(h["jobs"].values()), 0)
+        status, spec = self.server.get("/api/v1/openapi.json")
+        self.assertEqual(status, 200)
+        for path in ["/health", "/openapi.json", "/jobs", "/jobs/{id}", "/jobs/{id}/events", "/jobs/{id}/cancel",
+                     "/jobs/{id}/result", "/jobs/{id}/artifacts", "/jobs/{id}/artifacts/{name}", "/jobs/{id}/evaluations"]:
+            self.assertIn(path, spec["paths"])
+
+    def test_bad_input_is_400_naming_the_field_and_nothing_is_stored(self):
+        cases = [
+            (b"{\"kind\": \"calib", "(body)"),
+            (json.dumps({"name": "no kind"}).encode(), "kind"),
+            (json.dumps({"kind": "bake"}).encode(), "kind"),
+            (json.dumps(dict(small_calibration(), method="guess")).encode(), "method"),
+            (json.dumps(dict(small_calibration(), data="examples/no-such-data.json")).encode(), "data"),
+            (json.dumps(dict(small_calibration(), replicates=0)).encode(), "replicates"),
+            (json.dumps(dict(small_simulation(), composition={"S": -3})).encode(), "composition.S"),
+        ]
+        for raw, field in cases:
+            status, body = self.server.post("/api/v1/jobs", raw=raw)
+            self.assertEqual(status, 400, (raw[:60], body))
+            self.assertEqual(body["error"]["field"], field, body)
+            self.assertTrue(body["error"]["rule"], body)
+        status, big = self.server.post("/api/v1/jobs", raw=b"{\"kind\": \"simulate\", \"pad\": \"" + b"x" * (17 << 20) + b"\"}")
+        self.assertEqual(status, 413)
+        self.assertEqual(self.server.get("/api/v1/jobs")[1]["total"], 0)
+        self.assertEqual(self.server.get("/api/v1/jobs/1")[0], 404)
+        self.assertEqual(self.server.post("/api/v1/jobs/1/cancel")[0], 404)
+
+    # --- a simulation, followed by its events -----------------------------------------------
+    def test_simulation_progress_events_result_and_artifacts(self):
+        job_id = self.submit(small_simulation())
+        events = self.server.events(job_id)
+        self.assertEqual(events[-1][0], "end")
+        final = events[-1][1]
+        self.assertEqual(final["state"], "succeeded", final)
+        clocks = [d["progress"]["sim_time_s"] for e, d in events if d["state"] == "running"]
+        self.assertGreaterEqual(len(set(clocks)), 2, "the simulated time should advance across events")
+        self.assertEqual(clocks, sorted(clocks))
+        status, result = self.server.get(f"/api/v1/jobs/{job_id}/result")
+        self.assertEqual(status, 200)
+        self.assertGreater(result["angle_deg"], 0)
+        names = [a["name"] for a in self.server.get(f"/api/v1/jobs/{job_id}/artifacts")[1]["artifacts"]]
+        for n in ["result.json", "timeseries.csv", "silhouette.csv", "final.vtu"]:
+            self.assertIn(n, names)
+        status, csv = self.server.get(f"/api/v1/jobs/{job_id}/artifacts/timeseries.csv")
+        self.assertEqual(status, 200)
+        self.assertTrue(csv.startswith("t_s,"))
+        for bad in ["../demcal.db", "%2e%2e/demcal.db", "/etc/passwd", "runs/../../demcal.db"]:
+            self.assertIn(self.server.get(f"/api/v1/jobs/{job_id}/artifacts/{bad}")[0], (400, 404), bad)
+        listed = self.server.get("/api/v1/jobs?state=succeeded")[1]
+        self.assertEqual([j["id"] for j in listed["jobs"]], [job_id])
+        self.assertEqual(self.server.get("/api/v1/jobs?state=running")[1]["total"], 0)
+        self.assertEqual(self.server.get("/api/v1/jobs?state=bogus")[0], 400)
+        self.assertEqual(self.server.post(f"/api/v1/jobs/{job_id}/cancel")[0], 409)
+
+    # --- cancel and failure ------------------------------------------------------------------
+    def test_cancel_running_within_seconds_and_queued_at_once(self):
+        long_id = self.submit(small_simulation(count=300, max_s=60))
+        queued_id = self.submit(small_simulation(count=300, max_s=60, seed=2))
+        self.server.wait(long_id, lambda j: j["state"] == "running" and j["progress"]["sim_time_s"] > 0.05, timeout=60)
+        status, body = self.server.post(f"/api/v1/jobs/{queued_id}/cancel")
+        self.assertEqual(status, 202)
+        self.assertEqual(body["state"], "cancelled")
+        t0 = time.time()
+        status, body = self.server.post(f"/api/v1/jobs/{long_id}/cancel")
+        self.assertEqual(status, 202)
+        j = self.server.wait(long_id, lambda j: j["state"] in TERMINAL, timeout=10)
+        self.assertEqual(j["state"], "cancelled")
+        self.assertLess(time.time() - t0, 5.0)
+        self.assertEqual(self.server.get(f"/api/v1/jobs/{long_id}/result")[0], 409)
+
+    def test_a_failing_simulation_fails_its_job_not_the_server(self):
+        bad = small_simulation()
+        bad["time"]["dt_s"] = 0.01  # above the critical step: found when the world is built
+        bad_id = self.submit(bad)
+        j = self.server.wait(bad_id, lambda j: j["state"] in TERMINAL, timeout=60)
+        self.assertEqual(j["state"], "failed")
+        self.assertIn("critical step", j["error"])
+        self.assertEqual(self.server.get("/api/v1/health")[1]["status"], "ok")
+        good_id = self.submit(small_simulation(count=20, max_s=1.5))
+        self.assertEqual(self.server.wait(good_id, lambda j: j["state"] in TERMINAL)["state"], "succeeded")
+
+
+class ResumeTest(unittest.TestCase):
+    """kill -9 in the middle of a calibration; restart; the job finishes with the same result."""
+
+    def test_resume_after_sigkill_repeats_no_finished_simulation(self):
+        with tempfile.TemporaryDirectory(prefix="demcal-ref-") as ref_dir, \
+                tempfile.TemporaryDirectory(prefix="demcal-kill-") as kill_dir:
+            ref = Server(ref_dir).start()
+            try:
+                rid = ref.post("/api/v1/jobs", small_calibration())[1]["id"]
+                rj = ref.wait(rid, lambda j: j["state"] in TERMINAL, timeout=600, poll=0.5)
+                self.assertEqual(rj["state"], "succeeded", rj)
+                reference = ref.get(f"/api/v1/jobs/{rid}/result")[1]
+            finally:
+                ref.stop()
+            n_total = reference["simulations"]
+            self.assertGreaterEqual(n_total, 6)
+
+            srv = Server(kill_dir).start()
+            jid = srv.post("/api/v1/jobs", small_calibration())[1]["id"]
+            srv.wait(jid, lambda j: j["progress"]["simulations"] >= 3, timeout=600, poll=0.05)
+            srv.kill9()
+            with sqlite3.connect(srv.db) as db:
+                finished_before = db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
+                state = db.execute("SELECT state FROM jobs WHERE id = ?", (jid,)).fetchone()[0]
+            self.assertEqual(state, "running")  # the acknowledged job survived the kill
+            self.assertGreaterEqual(finished_before, 3)
+            self.assertLess(finished_before, n_total)
+
+            srv.start()
+            try:
+                j = srv.wait(jid, lambda j: j["state"] in TERMINAL, timeout=600, poll=0.5)
+                self.assertEqual(j["state"], "succeeded", j)
+                self.assertEqual(j["attempts"], 2)
+                result = srv.get(f"/api/v1/jobs/{jid}/result")[1]
+                evals = srv.get(f"/api/v1/jobs/{jid}/evaluations")[1]["evaluations"]
+            finally:
+                srv.stop()
+            with sqlite3.connect(srv.db) as db:
+                finished_after = db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
+            # Every simulation the first life finished came from the cache; only the rest ran.
+            self.assertEqual(sum(1 for e in evals if not e["cached"]), n_total - finished_before)
+            self.assertEqual(result["simulations"], n_total - finished_before)
+            self.assertEqual(finished_after, n_total)
+            def physics(coefficients):  # without the bookkeeping of how many runs this attempt made
+                return [{k: v for k, v in c.items() if k != "simulations"} for c in coefficients]
+            self.assertEqual(physics(result["coefficients"]), physics(reference["coefficients"]))
+            self.assertEqual(result["table"], reference["table"])
+            self.assertEqual(result["validation"], reference["validation"])
+
+
+if __name__ == "__main__":
+    unittest.main()
