@@ -142,4 +142,7 @@ def small_simulation(count=60, max_s=3.0, seed=1):
 
 
 def small_calibration():
-    return load("tests/api/tiny_calibration.json")
+    """A DEM calibration of a few dozen small piles, its data set sent inline (as submit.sh does)."""
+    job = load("tests/api/tiny_calibration.json")
+    job["data"] = load(os.path.normpath(os.path.join("tests/api", job["data"])))
+    return job
