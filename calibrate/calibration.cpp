@@ -229,7 +229,7 @@ void validate(RunContext& ctx, const std::vector<const Experiment*>& exps, Calib
       continue;
     }
     usable.push_back(e);
-    for (int k = 0; k < s.replicates; ++k) batch.push_back({e->id, out.coefficients, k});
+    for (int k = 0; k < s.replicates; ++k) batch.push_back({e->id, out.coefficients, k, {}});
   }
   if (batch.empty()) return;
   const std::vector<Observation> obs = ctx.evaluate(batch, "validation");

@@ -99,7 +99,7 @@ struct Joint {
     for (std::size_t t = 0; t < thetas.size(); ++t)
       for (std::size_t e = 0; e < exps.size(); ++e)
         if (wanted(t, e))
-          for (int k = 0; k < R; ++k) batch.push_back({exps[e]->id, table(thetas[t]), k});
+          for (int k = 0; k < R; ++k) batch.push_back({exps[e]->id, table(thetas[t]), k, {}});
     const std::vector<Observation> obs = ctx->evaluate(batch, phase);
     std::vector<std::vector<std::vector<double>>> out(thetas.size(), std::vector<std::vector<double>>(exps.size()));
     std::size_t i = 0;

@@ -186,7 +186,7 @@ void write_calibration_report(const std::string& out_dir, const io::CalibrateJob
     const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
     int ci = 0;
     for (const calib::ValidationRow& v : r.validation) {
-      calib::EvalRequest req{v.experiment, r.coefficients, 0};
+      calib::EvalRequest req{v.experiment, r.coefficients, 0, {}};
       const fs::path dir = fs::path(runs_dir) / calib::EvalCache::key_of(sim.job_for(req).dump());
       std::ifstream ts(dir / "timeseries.csv");
       if (!ts) continue;

@@ -50,7 +50,7 @@ TEST(DemSimulator, SecondRequestComesFromTheCache) {
   DemSimulator sim(data, s, &cache);
   ParamValues p;
   for (const std::string& name : pair_names()) p[name] = 0.1;
-  const EvalRequest r{"S-Al", p, 0};
+  const EvalRequest r{"S-Al", p, 0, {}};
   const Observation first = sim.evaluate({r})[0];
   ASSERT_TRUE(first.ok) << first.error;
   EXPECT_FALSE(first.cached);
@@ -61,7 +61,7 @@ TEST(DemSimulator, SecondRequestComesFromTheCache) {
   EXPECT_EQ(second.angle, first.angle);
   // A different coefficient is a different job.
   p["S-S"] = 0.12;
-  EXPECT_NE(sim.job_for(r).dump(), sim.job_for({"S-Al", p, 0}).dump());
+  EXPECT_NE(sim.job_for(r).dump(), sim.job_for({"S-Al", p, 0, {}}).dump());
   // The job carries the explicit stiffness scale and the scaled seed count.
   const auto job = sim.job_for(r);
   EXPECT_EQ(job["time"]["stiffness_scale"], 0.001);

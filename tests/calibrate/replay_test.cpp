@@ -95,20 +95,20 @@ TEST(Replay, TablesInterpolateAndRefuseWhatTheyDoNotHold) {
   ReplaySimulator sim(d);
   EXPECT_EQ(sim.tables().size(), 7u);
   ParamValues p = {{"HT-HT", 0.023}, {"SC-SC", 0.062}, {"S-S", 0.13}, {"HT-S", 0.05}, {"SC-S", 0.17}, {"HT-SC", 0.05}};
-  auto obs = sim.evaluate({{"HT+SC-Al", p, 0}, {"HT+SC-Al", p, 3}});
+  auto obs = sim.evaluate({{"HT+SC-Al", p, 0, {}}, {"HT+SC-Al", p, 3, {}}});
   ASSERT_TRUE(obs[0].ok);
   EXPECT_DOUBLE_EQ(obs[0].angle, 23.61);
   EXPECT_DOUBLE_EQ(obs[0].angle_x, 23.58);
   EXPECT_DOUBLE_EQ(obs[1].angle, obs[0].angle);  // no replicate noise
   p["HT-SC"] = 0.2;                               // past the table: the end segment continued
-  EXPECT_NEAR(sim.evaluate({{"HT+SC-Al", p, 0}})[0].angle, 24.07 + 0.05 / 0.05 * (24.07 - 23.89), 1e-12);
+  EXPECT_NEAR(sim.evaluate({{"HT+SC-Al", p, 0, {}}})[0].angle, 24.07 + 0.05 / 0.05 * (24.07 - 23.89), 1e-12);
   p["HT-HT"] = 0.03;
-  EXPECT_NEAR(sim.evaluate({{"HT-Al", p, 0}})[0].angle, 78.65 * 0.03 + 18.16, 1e-12);  // Eq. 19
-  EXPECT_FALSE(sim.evaluate({{"MIX-Al", p, 0}})[0].ok);                                  // pairs differ
-  EXPECT_FALSE(sim.evaluate({{"MIX-Glass", p, 0}})[0].ok);                               // no table
+  EXPECT_NEAR(sim.evaluate({{"HT-Al", p, 0, {}}})[0].angle, 78.65 * 0.03 + 18.16, 1e-12);  // Eq. 19
+  EXPECT_FALSE(sim.evaluate({{"MIX-Al", p, 0, {}}})[0].ok);                                  // pairs differ
+  EXPECT_FALSE(sim.evaluate({{"MIX-Glass", p, 0, {}}})[0].ok);                               // no table
   ParamValues all;
   for (const std::string& q : pair_names()) all[q] = 0.07;
-  EXPECT_NEAR(sim.evaluate({{"MIX-Al", all, 0}})[0].angle, 0.5 * (24.31 + 27.23), 1e-12);
+  EXPECT_NEAR(sim.evaluate({{"MIX-Al", all, 0, {}}})[0].angle, 0.5 * (24.31 + 27.23), 1e-12);
   EXPECT_EQ(sim.simulations_run(), 0);
   EXPECT_EQ(sim.requests(), 7);
 }

@@ -155,7 +155,7 @@ struct NloptFixture {
   std::vector<std::vector<double>> observe(const std::vector<double>& mus, int replicates) {
     std::vector<EvalRequest> batch;
     for (double mu : mus)
-      for (int k = 0; k < replicates; ++k) batch.push_back({"HT-Al", {{"HT-HT", mu}}, k});
+      for (int k = 0; k < replicates; ++k) batch.push_back({"HT-Al", {{"HT-HT", mu}}, k, {}});
     const auto obs = sim.evaluate(batch);
     ++batches;
     std::vector<std::vector<double>> v(mus.size());
