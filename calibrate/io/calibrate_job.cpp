@@ -33,7 +33,7 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
   if (kind != "calibrate") throw InputError("kind", "must be 'calibrate' for demcal calibrate (got '" + kind + "')");
   job.name = top.string("name", "");
   if (top.has("data") && doc["data"].is_object()) {
-    job.data_inline = doc["data"];  // the data set itself (the service accepts it inline)
+    job.data_inline = top.object("data");  // the data set itself (the service accepts it inline)
   } else {
     job.data_path = resolve(top.string("data"), base_dir);
   }
