@@ -28,6 +28,7 @@ ContactConstants make_contact_constants(const MaterialDef& a, const MaterialDef&
   c.mu_r = inter.rolling_friction;
   c.rolling_model = inter.rolling_friction > 0.0 ? inter.rolling_model : RollingModel::kNone;
   c.eta_r = inter.epsd_damping;
+  c.k_coh = inter.cohesion_energy_density;
   return c;
 }
 

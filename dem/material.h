@@ -1,9 +1,10 @@
 // Materials and species–pair interaction parameters.
 //
 // A material carries the elastic constants of the bulk solid; an interaction carries what the
-// paper calls interaction parameters (restitution, static and rolling friction) for one pair of
-// species, or for one species against one wall material. The table is symmetric, so the paper's
-// six shape-pair rolling coefficients are six entries of it, not one number.
+// paper calls interaction parameters (restitution, static and rolling friction, and optionally a
+// cohesion energy density) for one pair of species, or for one species against one wall
+// material. The table is symmetric, so the paper's six shape-pair rolling coefficients are six
+// entries of it, not one number.
 #pragma once
 
 #include <string>
@@ -35,6 +36,9 @@ struct InteractionDef {
   double rolling_friction = 0.0;  ///< μ_r (unit: dimensionless)
   RollingModel rolling_model = RollingModel::kCdt;
   double epsd_damping = 0.3;      ///< η_r, fraction of critical rolling damping (unit: dimensionless)
+  /// k of the sjkr cohesion F = k A while in contact (dem/contact/cohesion_sjkr.h); 0 = no
+  /// cohesion, the default (unit: J/m^3)
+  double cohesion_energy_density = 0.0;
 };
 
 /// Effective contact constants of one interaction, derived once at world creation.
@@ -46,6 +50,7 @@ struct ContactConstants {
   double mu_r = 0;      ///< (unit: dimensionless)
   RollingModel rolling_model = RollingModel::kNone;
   double eta_r = 0;     ///< EPSD damping ratio (unit: dimensionless)
+  double k_coh = 0;     ///< sjkr cohesion energy density, 0 = off (unit: J/m^3)
 };
 
 ContactConstants make_contact_constants(const MaterialDef& a, const MaterialDef& b,

@@ -306,6 +306,8 @@ void World::pair_forces() {
     g.n = d / dist;
     g.delta = reach - dist;
     g.R_star = r_i * r_j / reach;
+    g.r_i = r_i;
+    g.r_j = r_j;
     g.m_star = m_[bi] * m_[bj] / (m_[bi] + m_[bj]);
     const Vec3 c = sub_x_[pc.i] - (r_i - 0.5 * g.delta) * g.n;  // contact point
     const Vec3 arm_i = c - x_[bi], arm_j = c - x_[bj];
@@ -365,6 +367,8 @@ void World::wall_forces() {
       g.n = hit.normal;
       g.delta = r - hit.distance;
       g.R_star = r;
+      g.r_i = r;
+      g.r_j = 0.0;  // a wall
       g.m_star = m_[b];
       const Vec3 c = sub_x_[s] - (r - 0.5 * g.delta) * g.n;
       const Vec3 arm = c - x_[b];
@@ -463,6 +467,7 @@ Energies World::energies(bool with_elastic) const {
     const ContactConstants& cc =
         pair_constants_[species_[sub_body_[pc.i]] * ns + species_[sub_body_[pc.j]]];
     e.elastic += hertz_energy(cc.E_star, r_i * r_j / (r_i + r_j), delta);
+    if (cc.k_coh > 0.0) e.cohesion += cohesion_sjkr_energy(cc.k_coh, r_i, r_j, delta);
   }
   const int nw = n_walls();
   for (int s = 0; s < n_subs(); ++s) {
@@ -472,6 +477,7 @@ Energies World::energies(bool with_elastic) const {
       if (delta <= 0 || hit.distance <= -sub_r_[s]) continue;
       const ContactConstants& cc = wall_constants_[species_[sub_body_[s]] * nw + k];
       e.elastic += hertz_energy(cc.E_star, sub_r_[s], delta);
+      if (cc.k_coh > 0.0) e.cohesion += cohesion_sjkr_energy(cc.k_coh, sub_r_[s], 0.0, delta);
     }
   }
   return e;

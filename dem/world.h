@@ -83,6 +83,7 @@ struct Energies {
   double kinetic_rotation = 0;     ///< (unit: J)
   double potential = 0;            ///< gravity, relative to z = 0 (unit: J)
   double elastic = 0;              ///< Hertz energy stored in contacts (unit: J)
+  double cohesion = 0;             ///< sjkr cohesion potential of contacts, ≤ 0 (unit: J)
 };
 
 class World {
@@ -128,8 +129,9 @@ class World {
   /// Number of bodies with at least one sub-sphere touching wall k.
   int bodies_touching_wall(int k) const;
   int n_touching_pairs() const;
-  /// Kinetic and potential energy; the Hertz elastic energy too when `with_elastic` (it queries
-  /// every contact and every wall, so time series that do not need it leave it out).
+  /// Kinetic and potential energy; the Hertz elastic energy and the cohesion potential too when
+  /// `with_elastic` (it queries every contact and every wall, so time series that do not need it
+  /// leave it out). Without damping and friction the sum of all five fields is conserved.
   Energies energies(bool with_elastic = true) const;
   /// FNV-1a hash of every body's position, velocity, angular momentum and orientation bits.
   std::uint64_t state_hash() const;

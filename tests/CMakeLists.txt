@@ -39,3 +39,4 @@ endforeach()
 add_test(NAME browser.status_page COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_page_test.py)
 set_tests_properties(browser.status_page PROPERTIES LABELS browser TIMEOUT 900
                      ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;DEMCAL_SCREENSHOT=${PROJECT_BINARY_DIR}/browser-test.png;OMP_WAIT_POLICY=PASSIVE")
+demcal_test(cohesion_test unit dem/cohesion_test.cpp)

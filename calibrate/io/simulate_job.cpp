@@ -36,6 +36,10 @@ InteractionDef parse_interaction(JsonReader& r, RollingModel default_model, doub
                         ? parse_rolling_model(r.field("rolling_model"), r.string("rolling_model"))
                         : (r.string("rolling_model", ""), default_model);
   d.epsd_damping = r.in_range("epsd_damping", r.number("epsd_damping", default_eta), 0.0, 10.0);
+  d.cohesion_energy_density = r.number("cohesion_energy_density_j_m3", 0.0);  // J/m³ = SI
+  if (!(d.cohesion_energy_density >= 0.0)) {
+    throw InputError(r.field("cohesion_energy_density_j_m3"), "must be >= 0 (0 = no cohesion)");
+  }
   return d;
 }
 

@@ -10,6 +10,8 @@ struct ContactGeometry {
   Vec3 n;              ///< unit normal from j to i (unit: dimensionless)
   double delta = 0;    ///< normal overlap, > 0 in contact (unit: m)
   double R_star = 0;   ///< 1/R* = 1/R_i + 1/R_j of the touching sub-spheres (unit: m)
+  double r_i = 0;      ///< radius of the touching sub-sphere of i (unit: m)
+  double r_j = 0;      ///< radius of the touching sub-sphere of j, 0 for a wall (unit: m)
   double m_star = 0;   ///< 1/m* = 1/m_i + 1/m_j of the bodies (unit: kg)
   Vec3 v_rel;          ///< velocity of i relative to j at the contact point (unit: m/s)
   Vec3 w_rel;          ///< ω_i − ω_j (unit: rad/s)

@@ -1,14 +1,15 @@
 // The contact law: a fixed sequence of sub-models, composed in one place.
 //
-// Order (STYLE.md rule 3): normal (Hertz) → normal damping (EDEM) → Coulomb limit input
-// (the elastic normal force, paper Eq. 3) → tangential (Mindlin with history) → rolling
-// (cdt | epsd | none). Twisting resistance is not modelled (none of the paper's models has it).
-// Every kernel is a stateless inline function over plain structs, so the verification checks
-// call exactly what the world calls. docs/contact_models.md lists the equations and how to add
-// a sub-model: a kernel header, one enum value in material.h, one case below, one check in
-// demcal verify.
+// Order (STYLE.md rule 3): normal (Hertz) → normal damping (EDEM) → cohesion (sjkr, off at
+// k = 0) → Coulomb limit input (the elastic normal force, paper Eq. 3) → tangential (Mindlin
+// with history) → rolling (cdt | epsd | none). Twisting resistance is not modelled (none of
+// the paper's models has it). Every kernel is a stateless inline function over plain structs,
+// so the verification checks call exactly what the world calls. docs/contact_models.md lists
+// the equations and how to add a sub-model: a kernel header, one enum value in material.h, one
+// case below, one check in demcal verify.
 #pragma once
 
+#include "dem/contact/cohesion_sjkr.h"
 #include "dem/contact/damping_edem.h"
 #include "dem/contact/geometry.h"
 #include "dem/contact/normal_hertz.h"
@@ -24,7 +25,9 @@ inline ContactResult compute_contact(const ContactConstants& c, const ContactGeo
   const HertzNormal hn = hertz_normal(c.E_star, g.R_star, g.delta);
   const double v_n = g.v_rel.dot(g.n);  // > 0 separating
   const double gamma_n = edem_damping_coefficient(c.beta, hn.S_n, g.m_star);
-  const double F_n = hn.F - gamma_n * v_n;  // unclipped, see damping_edem.h
+  double F_n = hn.F - gamma_n * v_n;  // unclipped, see damping_edem.h
+  // Skipped, not multiplied by zero, at k = 0: the result stays bit-identical to no cohesion.
+  if (c.k_coh > 0.0) F_n -= cohesion_sjkr(c.k_coh, g.r_i, g.r_j, g.delta);
 
   const Vec3 F_t = tangential_mindlin(c.G_star, c.beta, c.mu_s, hn.F, g, h.delta_t, dt);
 

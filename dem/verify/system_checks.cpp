@@ -41,7 +41,7 @@ std::vector<CheckResult> system_checks() {
   world.finalize();
   auto total = [&] {
     const Energies e = world.energies();
-    return e.kinetic_translation + e.kinetic_rotation + e.potential + e.elastic;
+    return e.kinetic_translation + e.kinetic_rotation + e.potential + e.elastic + e.cohesion;
   };
   const double E0 = total();
   const double KE0 = world.energies().kinetic_translation;

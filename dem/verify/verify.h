@@ -31,6 +31,7 @@ std::vector<CheckResult> contact_checks();   // Hertz, restitution, oblique impa
 std::vector<CheckResult> rolling_checks();   // cdt / epsd kinematics, rest, incline
 std::vector<CheckResult> system_checks();    // energy conservation
 std::vector<CheckResult> clump_checks();     // multi-sphere mass, rotation, rest, tipping
+std::vector<CheckResult> cohesion_checks();  // sjkr equilibria, energy, k = 0 unchanged
 
 /// All checks whose name contains `filter` (empty: all).
 std::vector<CheckResult> run_all(const std::string& filter = "");

@@ -1,6 +1,7 @@
 // The simulate job codec: example files parse; every malformed input names its field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -95,6 +96,37 @@ TEST(SimulateJob, BadInputNamesTheField) {
   d = sphere_job();
   d["scenario"] = "drum";
   EXPECT_EQ(field_of(d), "scenario");
+}
+
+TEST(SimulateJob, CohesionEnergyDensityIsOptionalAndNonNegative) {
+  json d = sphere_job();
+  d["interactions"]["pairs"][2]["cohesion_energy_density_j_m3"] = 5e4;  // S–S
+  d["interactions"]["walls"][2]["cohesion_energy_density_j_m3"] = 2e4;  // S–aluminum
+  const SimulateJob job = parse_simulate_job(d);
+  const auto& names = job.species_names;
+  const int s = static_cast<int>(std::find(names.begin(), names.end(), "S") - names.begin());
+  ASSERT_LT(s, static_cast<int>(names.size()));
+  const auto& inter = job.def.world.interactions;
+  EXPECT_EQ(inter.get_pair(s, s).cohesion_energy_density, 5e4);  // J/m³ taken as is
+  int aluminum = -1;
+  for (size_t m = 0; m < job.def.world.materials.size(); ++m) {
+    if (job.def.world.materials[m].name == "aluminum") aluminum = static_cast<int>(m);
+  }
+  ASSERT_GE(aluminum, 0);
+  EXPECT_EQ(inter.get_wall(s, aluminum).cohesion_energy_density, 2e4);
+  for (const auto& p : parse_simulate_job(sphere_job()).def.world.interactions.pair) {
+    EXPECT_EQ(p.cohesion_energy_density, 0.0);  // absent: no cohesion
+  }
+
+  d = sphere_job();
+  d["interactions"]["pairs"][0]["cohesion_energy_density_j_m3"] = -1.0;
+  EXPECT_EQ(field_of(d), "interactions.pairs[0].cohesion_energy_density_j_m3");
+  d = sphere_job();
+  d["interactions"]["walls"][1]["cohesion_energy_density_j_m3"] = -1e4;
+  EXPECT_EQ(field_of(d), "interactions.walls[1].cohesion_energy_density_j_m3");
+  d = sphere_job();
+  d["interactions"]["walls"][1]["cohesion_energy_density_j_m3"] = "wet";
+  EXPECT_EQ(field_of(d), "interactions.walls[1].cohesion_energy_density_j_m3");
 }
 
 TEST(SimulateJob, OverridesParseJsonValues) {

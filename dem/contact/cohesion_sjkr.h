@@ -1,0 +1,56 @@
+// Simplified JKR cohesion, as LIGGGHTS' `cohesion sjkr` (gran_cohesion_sjkr docs and
+// cohesion_model_sjkr.h of CFDEMproject/LIGGGHTS-PUBLIC): while two surfaces overlap, an
+// attractive normal force
+//   F_coh = k A,
+// with k the cohesion energy density (unit: J/m^3 = N/m^2) and A the contact area (unit: m^2).
+// Outside contact (δ ≤ 0) there is no force: the pull-off is at δ = 0, with no tail.
+//
+// Contact area A. LIGGGHTS takes the circle in which the two undeformed sphere surfaces
+// intersect (Weisstein, MathWorld "Sphere-Sphere Intersection"), of radius a with
+//   a² = (d − r_i − r_j)(d + r_i − r_j)(d − r_i + r_j)(d + r_i + r_j) / (−4 d²),
+// d = r_i + r_j − δ the centre distance; written with δ (same value, no cancellation near δ = 0):
+//   A_pair = π a² = π δ (2r_i − δ)(2r_j − δ)(2(r_i + r_j) − δ) / (4 (r_i + r_j − δ)²).
+// Against a wall LIGGGHTS uses π (r² − h²), h = r − δ the centre's distance to the plane, i.e.
+// the circle of a sphere cut by a plane:
+//   A_wall = π (2 r δ − δ²),
+// which is also the limit r_j → ∞ of A_pair. To first order both are 2π R* δ, twice the Hertz
+// contact circle π R* δ (the overlap is shared by two surfaces), and half of `sjkr2`'s 4π R* δ.
+// Why this area: it is the one `cohesion sjkr` uses, so k carries over from LIGGGHTS decks.
+//
+// Work of the force (for the energy report): U_coh(δ) = −k ∫₀^δ A dδ' ≤ 0 with
+//   ∫₀^δ A_pair = π δ² (12 r_i r_j − 4 (r_i + r_j) δ + δ²) / (12 (r_i + r_j − δ)),
+//   ∫₀^δ A_wall = π (r δ² − δ³/3).
+//
+// Departure from LIGGGHTS: none in the force. The Coulomb and rolling limits keep using the
+// elastic Hertz force F_n^s (model.h), which LIGGGHTS' default `tangential_reduce off` also
+// leaves unreduced by cohesion; since at rest F_n^s balances load plus cohesion, cohesion raises
+// the friction a contact can hold, as adhesion does in JKR-based models.
+#pragma once
+
+#include "dem/math.h"
+
+namespace demcal::dem {
+
+/// Contact area of two overlapping spheres (r_j > 0) or of a sphere on a wall (r_j = 0), for
+/// radii r_i, r_j and overlap δ > 0 (unit: m^2).
+inline double sjkr_contact_area(double r_i, double r_j, double delta) {
+  if (r_j == 0.0) return kPi * delta * (2.0 * r_i - delta);  // sphere cut by a plane
+  const double d = r_i + r_j - delta;                        // centre distance
+  return kPi * delta * (2.0 * r_i - delta) * (2.0 * r_j - delta) * (2.0 * (r_i + r_j) - delta) /
+         (4.0 * d * d);
+}
+
+/// Magnitude of the attractive sjkr force k A (unit: N); it acts along −n on body i.
+inline double cohesion_sjkr(double k, double r_i, double r_j, double delta) {
+  return k * sjkr_contact_area(r_i, r_j, delta);
+}
+
+/// Potential of the sjkr force, −k ∫₀^δ A dδ' ≤ 0 (unit: J).
+inline double cohesion_sjkr_energy(double k, double r_i, double r_j, double delta) {
+  if (r_j == 0.0) return -k * kPi * delta * delta * (r_i - delta / 3.0);
+  const double s = r_i + r_j;
+  return -k * kPi * delta * delta * (12.0 * r_i * r_j - 4.0 * s * delta + delta * delta) /
+         (12.0 * (s - delta));
+}
+
+}  // namespace demcal::dem
