@@ -25,6 +25,9 @@ struct EvalRequest {
   std::string experiment;  ///< experiment id in the data set
   ParamValues params;      ///< all six pairs
   int replicate = 0;
+  /// Candidate effects switched on (calibrate/effects): effect name → its parameter value.
+  /// Empty for the declared model; only the DEM simulator knows effects.
+  std::map<std::string, double> effects;
 };
 
 struct Observation {

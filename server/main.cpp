@@ -44,6 +44,24 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 256));
   calibrate->add_flag("--quiet", cal.quiet, "No progress on stderr");
 
+  demcal::cli::DiagnoseOptions dia;
+  auto* diagnose = app.add_subcommand("diagnose", "Close the loop: residuals, trace them to a missing effect, add it");
+  diagnose->add_option("job", dia.job_path, "Diagnose job (JSON)")->required()->check(CLI::ExistingFile);
+  diagnose->add_option("--out", dia.out_dir, "Output folder (diagnosis.json, diagnosis.md, runs/)")->required();
+  diagnose->add_option("--set", dia.sets, "Override a job field: key.path=value (repeatable)");
+  diagnose->add_option("--workers", dia.workers, "Simulations at once (default: the job's dem.workers)")
+      ->check(CLI::Range(1, 256));
+  diagnose->add_flag("--quiet", dia.quiet, "No progress on stderr");
+
+  demcal::cli::SynthOptions syn;
+  auto* synth = app.add_subcommand("synth", "Make a synthetic measured data set, optionally with a hidden effect");
+  synth->add_option("job", syn.job_path, "Synth job (JSON)")->required()->check(CLI::ExistingFile);
+  synth->add_option("--out", syn.out_path, "Data set file to write (interchange format)")->required();
+  synth->add_option("--set", syn.sets, "Override a job field: key.path=value (repeatable)");
+  synth->add_option("--workers", syn.workers, "Simulations at once (default: the job's dem.workers)")
+      ->check(CLI::Range(1, 256));
+  synth->add_flag("--quiet", syn.quiet, "No progress on stderr");
+
   demcal::cli::ServeOptions srv;
   auto* serve = app.add_subcommand("serve", "Run the calibration service: REST API, job store, status page");
   serve->add_option("--port", srv.port, "TCP port")->check(CLI::Range(1, 65535));
@@ -69,5 +87,7 @@ int main(int argc, char** argv) {
   if (*shapes) return demcal::cli::run_shapes(sha);
   if (*calibrate) return demcal::cli::run_calibrate(cal);
   if (*serve) return demcal::cli::run_serve(srv);
+  if (*diagnose) return demcal::cli::run_diagnose(dia);
+  if (*synth) return demcal::cli::run_synth(syn);
   return 2;
 }

@@ -40,3 +40,12 @@ add_test(NAME browser.status_page COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_
 set_tests_properties(browser.status_page PROPERTIES LABELS browser TIMEOUT 900
                      ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;DEMCAL_SCREENSHOT=${PROJECT_BINARY_DIR}/browser-test.png;OMP_WAIT_POLICY=PASSIVE")
 demcal_test(cohesion_test unit dem/cohesion_test.cpp)
+
+# The closing loop on the synthetic sets with a hidden effect (examples/diagnose).
+foreach(t Diagnose.test_hidden_cohesion Diagnose.test_hidden_wall_rolling_friction
+          Diagnose.test_no_hidden_effect_adds_nothing Synth.test_the_example_data_are_what_synth_makes)
+  add_test(NAME diagnose.${t} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_diagnose.${t}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/diagnose)
+  set_tests_properties(diagnose.${t} PROPERTIES LABELS diagnose TIMEOUT 900
+                       ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;OMP_WAIT_POLICY=PASSIVE")
+endforeach()

@@ -143,12 +143,16 @@ MeasuredDataSet parse_measured_data(const json& doc, const std::string& source) 
     if (!e.observed.count("angle")) {
       throw InputError(f, "needs an angle: angle_deg_replicates, angle_x/y_deg_replicates or mean_deg");
     }
-    for (const char* key : {"pile_height_mm", "pile_diameter_mm"}) {
-      if (!m.contains(key)) continue;
-      Observable o;
-      o.mean = number(m, key, f);
-      o.n = 1;
-      e.observed[std::string(key).substr(0, std::string(key).size() - 3)] = o;
+    for (const std::string key : {"pile_height_mm", "pile_diameter_mm"}) {
+      const std::string name = key.substr(0, key.size() - 3);
+      if (m.contains(key + "_replicates")) {
+        e.observed[name] = from_replicates(numbers(m[key + "_replicates"], f + "." + key + "_replicates"));
+      } else if (m.contains(key)) {
+        Observable o;
+        o.mean = number(m, key, f);
+        o.n = 1;
+        e.observed[name] = o;
+      }
     }
     for (const Experiment& prev : ds.experiments) {
       if (prev.id == e.id) throw InputError(f + ".id", "repeats the id '" + e.id + "'");

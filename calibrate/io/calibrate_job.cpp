@@ -130,29 +130,32 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
       s.validate.push_back((*v)[k].get<std::string>());
     }
   }
-  if (const json* d = top.optional_value("dem")) {
-    JsonReader r(*d, "dem");
-    calib::DemSettings& ds = job.dem;
-    ds.stiffness_scale = r.in_range("stiffness_scale", r.number("stiffness_scale", 0.01), 1e-6, 1.0);
-    ds.count_scale = r.in_range("count_scale", r.number("count_scale", 1.0), 0.01, 1.0);
-    ds.rayleigh_fraction = r.in_range("rayleigh_fraction", r.number("rayleigh_fraction", 0.2), 1e-4, 1.0);
-    ds.max_s = r.positive("max_s", r.number("max_s", 10.0));
-    const std::int64_t seed = r.integer("seed", 1);
-    if (seed < 0) throw InputError("dem.seed", "must be >= 0");
-    ds.base_seed = static_cast<std::uint64_t>(seed);
-    ds.rolling_model = r.string("rolling_model", "cdt");
-    ds.lever_arm = r.string("lever_arm", "centre_of_mass");
-    const std::int64_t w = r.integer("workers", 1);
-    if (w < 1 || w > 256) throw InputError("dem.workers", "must be in [1, 256]");
-    ds.workers = static_cast<int>(w);
-    const std::int64_t th = r.integer("threads", 1);
-    if (th < 1 || th > 256) throw InputError("dem.threads", "must be in [1, 256]");
-    ds.threads = static_cast<int>(th);
-    r.finish();
-  }
+  if (const json* d = top.optional_value("dem")) job.dem = parse_dem_settings(*d);
   job.cache_path = top.string("cache", "");  // relative to the working directory, like --out
   top.finish();
   return job;
+}
+
+calib::DemSettings parse_dem_settings(const json& d) {
+  JsonReader r(d, "dem");
+  calib::DemSettings ds;
+  ds.stiffness_scale = r.in_range("stiffness_scale", r.number("stiffness_scale", 0.01), 1e-6, 1.0);
+  ds.count_scale = r.in_range("count_scale", r.number("count_scale", 1.0), 0.01, 1.0);
+  ds.rayleigh_fraction = r.in_range("rayleigh_fraction", r.number("rayleigh_fraction", 0.2), 1e-4, 1.0);
+  ds.max_s = r.positive("max_s", r.number("max_s", 10.0));
+  const std::int64_t seed = r.integer("seed", 1);
+  if (seed < 0) throw InputError("dem.seed", "must be >= 0");
+  ds.base_seed = static_cast<std::uint64_t>(seed);
+  ds.rolling_model = r.string("rolling_model", "cdt");
+  ds.lever_arm = r.string("lever_arm", "centre_of_mass");
+  const std::int64_t w = r.integer("workers", 1);
+  if (w < 1 || w > 256) throw InputError("dem.workers", "must be in [1, 256]");
+  ds.workers = static_cast<int>(w);
+  const std::int64_t th = r.integer("threads", 1);
+  if (th < 1 || th > 256) throw InputError("dem.threads", "must be in [1, 256]");
+  ds.threads = static_cast<int>(th);
+  r.finish();
+  return ds;
 }
 
 calib::MeasuredDataSet load_job_data(const CalibrateJob& job) {

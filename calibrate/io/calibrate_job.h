@@ -24,6 +24,10 @@ struct CalibrateJob {
 /// Throws InputError{field, rule}; relative paths are taken from base_dir.
 CalibrateJob parse_calibrate_job(const nlohmann::json& doc, const std::string& base_dir = ".");
 
+/// The `dem` object of calibrate, diagnose and synth jobs (stiffness and count scales, seeds,
+/// rolling model, workers); throws InputError naming "dem.<field>".
+calib::DemSettings parse_dem_settings(const nlohmann::json& dem);
+
 /// The job's measured data set (from its file or inline), with every `validate` experiment
 /// checked to exist; throws InputError.
 calib::MeasuredDataSet load_job_data(const CalibrateJob& job);

@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 
+#include "calibrate/diagnose/diagnosis_report.h"
 #include "calibrate/io/json_reader.h"
 #include "calibrate/io/result_files.h"
 #include "calibrate/report/calibration_report.h"
@@ -43,70 +44,102 @@ json run_simulation(const PreparedJob& job, const std::string& out_dir, const Jo
   return result;
 }
 
+/// A DEM simulator for a job, with its evaluation cache and the job's observers wired in: one
+/// progress record updated from the method (phase, plan) and from the simulator's workers (each
+/// finished request, the running simulation's clock).
+class DemRun {
+ public:
+  DemRun(const calib::MeasuredDataSet& data, calib::DemSettings dem, const std::string& cache_path,
+         const std::string& out_dir, const JobOptions& options, const JobHooks& hooks)
+      : hooks_(hooks) {
+    if (options.workers > 0) dem.workers = options.workers;
+    cache_ = options.cache;
+    if (!cache_ && !cache_path.empty()) {
+      const fs::path parent = fs::path(cache_path).parent_path();
+      if (!parent.empty()) fs::create_directories(parent);
+      own_cache_ = std::make_unique<calib::EvalCache>(cache_path);
+      cache_ = own_cache_.get();
+    }
+    runs_dir_ = (fs::path(out_dir) / "runs").string();
+    dem.runs_dir = runs_dir_;
+    sim_ = std::make_unique<calib::DemSimulator>(data, dem, cache_, hooks.stop);
+    calib::DemSimulator::Hooks h;
+    h.on_step = [this](const dem::Progress& p) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      state_.sim_time_s = p.t;
+      state_.sim_end_s = p.t_max;
+      publish();
+    };
+    h.on_result = [this](const calib::EvalRequest& r, const calib::Observation& o) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      state_.done += 1;
+      state_.planned = std::max(state_.planned, state_.done);
+      if (o.cached) state_.cached += 1; else if (o.ok) state_.simulations += 1;
+      if (hooks_.evaluation) hooks_.evaluation(r, o);
+      publish();
+    };
+    sim_->set_hooks(std::move(h));
+  }
+  calib::DemSimulator& sim() { return *sim_; }
+  const std::string& runs_dir() const { return runs_dir_; }
+  /// The method's phase and plan.
+  void plan(const std::string& phase, int planned) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    state_.phase = phase;
+    state_.planned = std::max(planned, state_.done);
+    publish();
+  }
+
+ private:
+  void publish() {
+    if (hooks_.progress) hooks_.progress(state_);
+  }
+  const JobHooks& hooks_;
+  std::unique_ptr<calib::EvalCache> own_cache_;
+  calib::EvalCache* cache_ = nullptr;
+  std::string runs_dir_;
+  std::unique_ptr<calib::DemSimulator> sim_;
+  std::mutex mutex_;
+  JobProgress state_;
+};
+
 json run_calibration_job(const PreparedJob& job, const std::string& out_dir, const JobOptions& options,
                          const JobHooks& hooks) {
-  io::CalibrateJob cj = job.calibrate;
-  if (options.workers > 0) cj.dem.workers = options.workers;
-  const std::string runs_dir = (fs::path(out_dir) / "runs").string();
-  std::unique_ptr<calib::EvalCache> own_cache;
-  calib::EvalCache* cache = options.cache;
-  std::unique_ptr<calib::Simulator> sim;
-  calib::DemSimulator* dem_sim = nullptr;
-  if (cj.simulator == "replay") {
-    sim = std::make_unique<calib::ReplaySimulator>(job.data);
-  } else {
-    if (!cache && !cj.cache_path.empty()) {
-      const fs::path parent = fs::path(cj.cache_path).parent_path();
-      if (!parent.empty()) fs::create_directories(parent);
-      own_cache = std::make_unique<calib::EvalCache>(cj.cache_path);
-      cache = own_cache.get();
-    }
-    cj.dem.runs_dir = runs_dir;
-    auto d = std::make_unique<calib::DemSimulator>(job.data, cj.dem, cache, hooks.stop);
-    dem_sim = d.get();
-    sim = std::move(d);
-  }
-
-  // One progress record, updated from the calibration (phase, plan) and from the simulator's
-  // workers (each finished request, the running simulation's clock).
-  std::mutex mutex;
-  JobProgress state;
-  auto publish = [&] {
-    if (hooks.progress) hooks.progress(state);
-  };
-  if (dem_sim) {
-    calib::DemSimulator::Hooks h;
-    h.on_step = [&](const dem::Progress& p) {
-      std::lock_guard<std::mutex> lock(mutex);
-      state.sim_time_s = p.t;
-      state.sim_end_s = p.t_max;
-      publish();
-    };
-    h.on_result = [&](const calib::EvalRequest& r, const calib::Observation& o) {
-      std::lock_guard<std::mutex> lock(mutex);
-      state.done += 1;
-      state.planned = std::max(state.planned, state.done);
-      if (o.cached) state.cached += 1; else if (o.ok) state.simulations += 1;
-      if (hooks.evaluation) hooks.evaluation(r, o);
-      publish();
-    };
-    dem_sim->set_hooks(std::move(h));
-  }
-  auto on_plan = [&](const calib::CalibrationProgress& p) {
-    std::lock_guard<std::mutex> lock(mutex);
-    state.phase = p.phase;
-    state.planned = std::max(p.planned, state.done);
-    if (!dem_sim) state.done = p.done;
-    publish();
-  };
-
+  const io::CalibrateJob& cj = job.calibrate;
   const auto t0 = std::chrono::steady_clock::now();
-  calib::CalibrationResult result = calib::run_calibration(cj.settings, job.data, *sim, on_plan);
+  calib::CalibrationResult result;
+  std::string runs_dir;
+  int simulations = 0, requests = 0;
+  if (cj.simulator == "replay") {
+    calib::ReplaySimulator sim(job.data);
+    result = calib::run_calibration(cj.settings, job.data, sim, [&](const calib::CalibrationProgress& p) {
+      if (hooks.progress) hooks.progress({p.phase, p.done, p.planned, 0, 0, 0, 0});
+    });
+    simulations = sim.simulations_run();
+    requests = sim.requests();
+  } else {
+    DemRun run(job.data, cj.dem, cj.cache_path, out_dir, options, hooks);
+    result = calib::run_calibration(cj.settings, job.data, run.sim(),
+                                    [&](const calib::CalibrationProgress& p) { run.plan(p.phase, p.planned); });
+    simulations = run.sim().simulations_run();
+    requests = run.sim().requests();
+    runs_dir = run.runs_dir();
+  }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.simulations = sim->simulations_run();
-  result.requests = sim->requests();
-  report::write_calibration_report(out_dir, cj, result, job.data, dem_sim ? runs_dir : "");
+  result.simulations = simulations;
+  result.requests = requests;
+  report::write_calibration_report(out_dir, cj, result, job.data, runs_dir);
   return report::calibration_json(cj, result, job.data);
+}
+
+json run_diagnosis_job(const PreparedJob& job, const std::string& out_dir, const JobOptions& options,
+                       const JobHooks& hooks) {
+  const io::DiagnoseJob& dj = job.diagnose;
+  DemRun run(job.data, dj.dem, dj.cache_path, out_dir, options, hooks);
+  const calib::DiagnosisResult result = calib::run_diagnosis(
+      dj.settings, job.data, run.sim(), [&](const calib::DiagnoseProgress& p) { run.plan(p.phase, p.planned); });
+  report::write_diagnosis_report(out_dir, dj, result, job.data);
+  return report::diagnosis_json(dj, result, job.data);
 }
 
 }  // namespace
@@ -115,14 +148,17 @@ PreparedJob prepare_job(const json& doc, const std::string& base_dir) {
   if (!doc.is_object()) throw InputError("(document)", "must be a JSON object");
   PreparedJob job;
   job.kind = doc.value("kind", "");
-  if (!doc.contains("kind") || !doc["kind"].is_string()) throw InputError("kind", "is required: simulate or calibrate");
+  if (!doc.contains("kind") || !doc["kind"].is_string()) throw InputError("kind", "is required: simulate, calibrate or diagnose");
   if (job.kind == "simulate") {
     job.simulate = io::parse_simulate_job(doc, base_dir);
   } else if (job.kind == "calibrate") {
     job.calibrate = io::parse_calibrate_job(doc, base_dir);
     job.data = io::load_job_data(job.calibrate);
+  } else if (job.kind == "diagnose") {
+    job.diagnose = io::parse_diagnose_job(doc, base_dir);
+    job.data = io::load_diagnose_data(job.diagnose);
   } else {
-    throw InputError("kind", "must be simulate or calibrate (got '" + job.kind + "')");
+    throw InputError("kind", "must be simulate, calibrate or diagnose (got '" + job.kind + "')");
   }
   job.name = doc.contains("name") && doc["name"].is_string() ? doc["name"].get<std::string>() : std::string();
   return job;
@@ -132,6 +168,7 @@ json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOp
                  const JobHooks& hooks) {
   fs::create_directories(out_dir);
   if (job.kind == "simulate") return run_simulation(job, out_dir, options, hooks);
+  if (job.kind == "diagnose") return run_diagnosis_job(job, out_dir, options, hooks);
   return run_calibration_job(job, out_dir, options, hooks);
 }
 

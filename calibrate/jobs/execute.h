@@ -13,6 +13,7 @@
 
 #include "calibrate/cache/eval_cache.h"
 #include "calibrate/data/measured.h"
+#include "calibrate/diagnose/diagnose_job.h"
 #include "calibrate/io/calibrate_job.h"
 #include "calibrate/io/simulate_job.h"
 
@@ -33,11 +34,12 @@ struct JobHooks {
 };
 
 struct PreparedJob {
-  std::string kind;  ///< simulate | calibrate
+  std::string kind;  ///< simulate | calibrate | diagnose
   std::string name;
   io::SimulateJob simulate;
   io::CalibrateJob calibrate;
-  calib::MeasuredDataSet data;  ///< calibrate: the measured data set
+  io::DiagnoseJob diagnose;
+  calib::MeasuredDataSet data;  ///< calibrate, diagnose: the measured data set
 };
 
 /// Parses and checks a job document; relative paths are taken from base_dir. Throws InputError.
@@ -50,7 +52,7 @@ struct JobOptions {
 };
 
 /// Runs the job; writes its files into out_dir and returns its result document (result.json of
-/// a simulation, calibration.json of a calibration). Throws Cancelled, SimulationError,
+/// a simulation, calibration.json of a calibration, diagnosis.json of a diagnosis). Throws Cancelled, SimulationError,
 /// InputError (data that only a run can find wrong) or std::runtime_error.
 nlohmann::json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOptions& options,
                            const JobHooks& hooks = {});

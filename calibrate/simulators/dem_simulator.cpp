@@ -6,6 +6,7 @@
 #include <mutex>
 #include <thread>
 
+#include "calibrate/effects/effect.h"
 #include "calibrate/io/result_files.h"
 #include "calibrate/io/simulate_job.h"
 #include "dem/errors.h"
@@ -130,6 +131,7 @@ json DemSimulator::job_for(const EvalRequest& r) const {
   job["time"] = {{"rayleigh_fraction", settings_.rayleigh_fraction},
                  {"stiffness_scale", settings_.stiffness_scale},
                  {"max_s", settings_.max_s}};
+  for (const auto& [name, value] : r.effects) find_effect(raw, name, "effects").apply(job, value);
   return job;
 }
 

@@ -28,7 +28,8 @@ std::vector<CheckResult> run_all(const std::string& filter) {
       {{"rolling", "incline", "at_rest"}, &rolling_checks},
       {{"energy"}, &system_checks},
       {{"clump"}, &clump_checks},
-      {{"cohesion"}, &cohesion_checks}};
+      {{"cohesion"}, &cohesion_checks},
+      {{"population"}, &population_checks}};
   auto owns = [&](const std::vector<std::string>& prefixes) {
     for (const std::string& p : prefixes) {
       if (filter.rfind(p, 0) == 0) return true;

@@ -32,6 +32,7 @@ std::vector<CheckResult> rolling_checks();   // cdt / epsd kinematics, rest, inc
 std::vector<CheckResult> system_checks();    // energy conservation
 std::vector<CheckResult> clump_checks();     // multi-sphere mass, rotation, rest, tipping
 std::vector<CheckResult> cohesion_checks();  // sjkr equilibria, energy, k = 0 unchanged
+std::vector<CheckResult> population_checks();  // drawn seed volumes vs the truncated normal
 
 /// All checks whose name contains `filter` (empty: all).
 std::vector<CheckResult> run_all(const std::string& filter = "");

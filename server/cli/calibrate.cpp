@@ -18,6 +18,16 @@ namespace demcal::cli {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+void ProgressPrinter::operator()(const jobs::JobProgress& p) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (quiet_ || (p.done == last_done_ && p.phase == last_phase_)) return;  // not the simulation clock
+  last_done_ = p.done;
+  last_phase_ = p.phase;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  std::fprintf(stderr, "[%6.0f s] %s: %d/%d evaluations, %d simulations run\n", el, p.phase.c_str(), p.done, p.planned,
+               p.simulations);
+}
+
 int run_calibrate(const CalibrateOptions& o) {
   json doc;
   if (!load_job(o.job_path, o.sets, doc)) return 2;
@@ -31,20 +41,9 @@ int run_calibrate(const CalibrateOptions& o) {
     std::cerr << "error: " << o.job_path << ": " << e.field << ": " << e.rule << "\n";
     return 2;
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  ProgressPrinter printer(o.quiet);
   jobs::JobHooks hooks;
-  std::mutex mutex;
-  std::string last_phase;
-  int last_done = -1;
-  hooks.progress = [&](const jobs::JobProgress& p) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (o.quiet || (p.done == last_done && p.phase == last_phase)) return;  // not the simulation clock
-    last_done = p.done;
-    last_phase = p.phase;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "[%6.0f s] %s: %d/%d evaluations, %d simulations run\n", el, p.phase.c_str(), p.done, p.planned,
-                 p.simulations);
-  };
+  hooks.progress = [&](const jobs::JobProgress& p) { printer(p); };
   json result;
   try {
     result = jobs::execute_job(job, o.out_dir, {1, o.workers, nullptr}, hooks);

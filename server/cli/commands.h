@@ -4,8 +4,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+#include <mutex>
 #include <string>
 #include <vector>
+
+#include "calibrate/jobs/execute.h"
 
 namespace demcal::cli {
 
@@ -42,6 +46,20 @@ struct ShapesOptions {
 };
 int run_shapes(const ShapesOptions& o);
 
+/// Job progress on stderr, one line per finished evaluation or new phase (thread-safe).
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool quiet) : quiet_(quiet) {}
+  void operator()(const jobs::JobProgress& p);
+
+ private:
+  bool quiet_;
+  std::mutex mutex_;
+  std::string last_phase_;
+  int last_done_ = -1;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
 struct CalibrateOptions {
   std::string job_path;
   std::string out_dir;
@@ -51,6 +69,24 @@ struct CalibrateOptions {
   bool quiet = false;
 };
 int run_calibrate(const CalibrateOptions& o);
+
+struct DiagnoseOptions {
+  std::string job_path;
+  std::string out_dir;
+  std::vector<std::string> sets;
+  int workers = 0;
+  bool quiet = false;
+};
+int run_diagnose(const DiagnoseOptions& o);
+
+struct SynthOptions {
+  std::string job_path;
+  std::string out_path;  ///< the data set file written
+  std::vector<std::string> sets;
+  int workers = 0;
+  bool quiet = false;
+};
+int run_synth(const SynthOptions& o);
 
 struct ServeOptions {
   int port = 8080;

@@ -20,6 +20,7 @@ TEST(Verify, RollingChecksPass) { expect_all_pass(rolling_checks()); }
 TEST(Verify, SystemChecksPass) { expect_all_pass(system_checks()); }
 TEST(Verify, ClumpChecksPass) { expect_all_pass(clump_checks()); }
 TEST(Verify, CohesionChecksPass) { expect_all_pass(cohesion_checks()); }
+TEST(Verify, PopulationChecksPass) { expect_all_pass(population_checks()); }
 
 TEST(Verify, ToleranceContract) {
   // The 1 % (contact time, peak force) and 2 % (restitution, rebound) ceilings of the contract.

@@ -1,0 +1,50 @@
+// Candidate effects: physics the declared model may lack, each a DEM sub-model that can be
+// switched on in a simulate job, with at most one parameter, its bounds, the value at which
+// the effect is absent, and the `demcal verify` checks of the sub-model behind it.
+//
+// The closing loop (calibrate/diagnose) asks the registry for every effect that applies to a
+// data set, measures each one's signature on the observables, and ranks them. `demcal synth`
+// uses the same code to hide an effect in synthetic "measured" data. Adding an effect is adding
+// one file here (a factory returning its instances for a data set) and one line in registry.cpp.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace demcal::calib {
+
+struct Effect {
+  std::string name;          ///< unique, e.g. "cohesion", "wall_friction:organic_glass"
+  std::string description;   ///< one line for reports
+  std::string parameter;     ///< e.g. "cohesion_energy_density_j_m3"; "" for a switch (another sub-model)
+  std::string unit;          ///< of the parameter
+  double off = 0;            ///< parameter value at which the effect is absent (declared model)
+  double lo = 0, hi = 0;     ///< bounds of the parameter
+  double step = 0;           ///< finite-difference step for its sensitivity (unit: the parameter's)
+  std::string verification;  ///< `demcal verify --filter` text of the checks behind the sub-model
+  /// Switches the effect on in a simulate job (built by DemSimulator::job_for) at `value`
+  /// (a switch ignores the value).
+  std::function<void(nlohmann::json& job, double value)> apply;
+  bool is_switch() const { return parameter.empty(); }
+};
+
+/// Makes the instances of one kind of effect for a data set (raw interchange document): none,
+/// one, or one per container material.
+using EffectFactory = std::vector<Effect> (*)(const nlohmann::json& data);
+
+/// Every effect that applies to the data set, in registry order.
+std::vector<Effect> effects_for(const nlohmann::json& data);
+/// The named effect; throws InputError{field, ...} listing the known names.
+Effect find_effect(const nlohmann::json& data, const std::string& name, const std::string& field = "effect");
+
+/// Helpers for effect files: the materials of the data set's containers, and the declared
+/// seed-wall value `key` ("static_friction", "rolling_friction") of one material.
+std::set<std::string> container_materials(const nlohmann::json& data);
+double declared_wall_value(const nlohmann::json& data, const std::string& material, const std::string& key,
+                           double fallback);
+
+}  // namespace demcal::calib
