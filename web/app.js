@@ -1114,6 +1114,23 @@ class JobView {
     const sec = this.diagnosis;
     sec.hidden = false;
     sec.replaceChildren(h('h2', null, 'Diagnosis'));
+    // The verdict: the misfit test, and what was added (with its value and interval).
+    if (d?.declared) {
+      const dec = d.declared;
+      sec.append(h('p', { 'data-testid': 'diagnosis-verdict' },
+        `Declared model (coefficient ${fmt(dec.coefficient, 4)}): χ² = ${fmt(dec.chi2, 4)} over ${dec.n_fitted + dec.n_held_out} observables `
+        + `(fitted ${fmt(dec.chi2_fitted, 4)}, held out ${fmt(dec.chi2_held_out, 4)}), p = ${fmt(dec.p_value, 3)}: `
+        + (d.misfit ? 'the misfit exceeds noise.' : 'within noise; nothing added.')));
+      if (d.added) {
+        const a = d.added;
+        sec.append(h('p', { class: 'added' }, h('strong', null, `Added ${a.effect}`),
+          a.parameter ? `: ${a.parameter} = ${fmt(a.value, 4)} ${a.unit || ''} [${fmt(a.interval[0], 4)}, ${fmt(a.interval[1], 4)}]` : ' (switch)',
+          `; coefficient refitted to ${fmt(a.coefficient, 4)}. After: χ² = ${fmt(d.after.chi2, 4)}, p = ${fmt(d.after.p_value, 3)}; `
+          + `every observable within noise (|z| ≤ ${fmt(d.threshold_z, 3)}): ${d.after.within_noise ? 'yes' : 'no'}.`));
+      } else if (d.misfit) {
+        sec.append(h('p', null, 'No candidate explains the residual; nothing added.'));
+      }
+    }
     const ranking = Array.isArray(d?.ranking) ? d.ranking : [];
     if (ranking.length) {
       const fig = chartBox('chart-diagnosis', 'Effects ranked by ΔBIC (lower explains the data better)');
@@ -1128,10 +1145,14 @@ class JobView {
     }
     const obs = Array.isArray(d?.observables) ? d.observables : [];
     if (obs.length) {
-      const z = (v, o) => (isNum(v) && isNum(o.measured) && o.sigma > 0 ? (v - o.measured) / o.sigma : NaN);
-      sec.append(h('h3', null, 'Observables before and after'), table(
-        ['experiment', 'observable', 'measured', 'before', 'after', 'σ', 'before error (σ)', 'after error (σ)'],
-        obs.map((o) => [o.experiment ?? '', o.observable ?? '', num(o.measured), num(o.before), num(o.after), num(o.sigma), num(z(o.before, o), 3), num(z(o.after, o), 3)]),
+      // z = (measured − simulated) / σ, from the file when it gives them.
+      const z = (v, o, given) => (isNum(given) ? given
+        : isNum(v) && isNum(o.measured) && o.sigma > 0 ? (o.measured - v) / o.sigma : NaN);
+      const set = (o) => (o.fitted === undefined ? '' : o.fitted ? 'fitted' : 'held out');
+      sec.append(h('h3', null, 'Observables before and after (z = (measured − simulated) / σ)'), table(
+        ['experiment', 'set', 'observable', 'measured', 'before', 'after', 'σ', 'z before', 'z after'],
+        obs.map((o) => [o.experiment ?? '', set(o), `${o.observable ?? ''}${o.unit ? ` (${o.unit})` : ''}`, num(o.measured), num(o.before), num(o.after), num(o.sigma),
+          num(z(o.before, o, o.before_z), 3), num(z(o.after, o, o.after_z), 3)]),
         { 'data-testid': 'diagnosis-observables' }));
     }
     if (!ranking.length && !obs.length) sec.append(h('pre', { class: 'json' }, JSON.stringify(d, null, 2)));

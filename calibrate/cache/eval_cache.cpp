@@ -10,6 +10,9 @@ namespace demcal::calib {
 
 EvalCache::EvalCache(const std::string& path)
     : db_(std::make_unique<SQLite::Database>(path, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE)) {
+  // The service's job store writes to the same file from another connection: wait for its
+  // lock instead of failing (its transactions last milliseconds).
+  db_->setBusyTimeout(10000);
   db_->exec("PRAGMA journal_mode=WAL");
   db_->exec("PRAGMA synchronous=NORMAL");
   db_->exec(

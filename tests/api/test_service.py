@@ -54,6 +54,10 @@ class ServiceTest(unittest.TestCase):
             (json.dumps(dict(small_calibration(), data="examples/no-such-data.json")).encode(), "data"),
             (json.dumps(dict(small_calibration(), replicates=0)).encode(), "replicates"),
             (json.dumps(dict(small_simulation(), composition={"S": -3})).encode(), "composition.S"),
+            (json.dumps({"kind": "diagnose", "data": "examples/diagnose/data-none.json", "candidates": ["magic"]}).encode(),
+             "candidates[0]"),
+            (json.dumps({"kind": "diagnose", "data": "examples/diagnose/data-none.json", "replicates": 1}).encode(),
+             "replicates"),
         ]
         for raw, field in cases:
             status, body = self.server.post("/api/v1/jobs", raw=raw)
