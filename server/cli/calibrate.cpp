@@ -29,31 +29,11 @@ void ProgressPrinter::operator()(const jobs::JobProgress& p) {
 }
 
 int run_calibrate(const CalibrateOptions& o) {
-  json doc;
-  if (!load_job(o.job_path, o.sets, doc)) return 2;
-  if (o.replay) doc["simulator"] = "replay";
-  if (!doc.contains("kind")) doc["kind"] = "calibrate";
-  jobs::PreparedJob job;
-  try {
-    job = jobs::prepare_job(doc, fs::path(o.job_path).parent_path().string());
-    if (job.kind != "calibrate") throw InputError("kind", "must be 'calibrate' for demcal calibrate (got '" + job.kind + "')");
-  } catch (const InputError& e) {
-    std::cerr << "error: " << o.job_path << ": " << e.field << ": " << e.rule << "\n";
-    return 2;
-  }
-  ProgressPrinter printer(o.quiet);
-  jobs::JobHooks hooks;
-  hooks.progress = [&](const jobs::JobProgress& p) { printer(p); };
   json result;
-  try {
-    result = jobs::execute_job(job, o.out_dir, {1, o.workers, nullptr}, hooks);
-  } catch (const InputError& e) {
-    std::cerr << "error: " << e.field << ": " << e.rule << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "error: calibration failed: " << e.what() << "\n";
-    return 1;
-  }
+  const int rc = run_job_file(o.job_path, o.sets, "calibrate", o.out_dir, o.workers, o.quiet, result, [&](json& doc) {
+    if (o.replay) doc["simulator"] = "replay";
+  });
+  if (rc != 0) return rc;
   for (const json& c : result["coefficients"]) {
     std::printf("%-6s %-10s %s %.4f  [%.4f, %.4f]  %s\n", c["pair"].get<std::string>().c_str(),
                 c["experiment"].get<std::string>().c_str(), c["identifiable"].get<bool>() ? "root" : "n/d ",

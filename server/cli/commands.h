@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -16,6 +17,13 @@ namespace demcal::cli {
 /// Reads a JSON job file and applies the --set overrides; on failure prints the reason
 /// (naming the file and field) and returns false, and the command exits with code 2.
 bool load_job(const std::string& path, const std::vector<std::string>& sets, nlohmann::json& doc);
+
+/// Loads a job file of `kind` (with the overrides and `adjust`), checks it and runs it with
+/// progress on stderr into out_dir; `result` receives its result document. Prints the reason of
+/// a failure and returns the exit code (0, 1 run failed, 2 bad input).
+int run_job_file(const std::string& path, const std::vector<std::string>& sets, const std::string& kind,
+                 const std::string& out_dir, int workers, bool quiet, nlohmann::json& result,
+                 const std::function<void(nlohmann::json&)>& adjust = {});
 
 struct SimulateOptions {
   std::string job_path;

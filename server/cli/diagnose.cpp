@@ -18,30 +18,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 int run_diagnose(const DiagnoseOptions& o) {
-  json doc;
-  if (!load_job(o.job_path, o.sets, doc)) return 2;
-  if (!doc.contains("kind")) doc["kind"] = "diagnose";
-  jobs::PreparedJob job;
-  try {
-    job = jobs::prepare_job(doc, fs::path(o.job_path).parent_path().string());
-    if (job.kind != "diagnose") throw InputError("kind", "must be 'diagnose' for demcal diagnose (got '" + job.kind + "')");
-  } catch (const InputError& e) {
-    std::cerr << "error: " << o.job_path << ": " << e.field << ": " << e.rule << "\n";
-    return 2;
-  }
-  ProgressPrinter printer(o.quiet);
-  jobs::JobHooks hooks;
-  hooks.progress = [&](const jobs::JobProgress& p) { printer(p); };
   json r;
-  try {
-    r = jobs::execute_job(job, o.out_dir, {1, o.workers, nullptr}, hooks);
-  } catch (const InputError& e) {
-    std::cerr << "error: " << e.field << ": " << e.rule << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "error: diagnosis failed: " << e.what() << "\n";
-    return 1;
-  }
+  const int rc = run_job_file(o.job_path, o.sets, "diagnose", o.out_dir, o.workers, o.quiet, r);
+  if (rc != 0) return rc;
   const json& d = r["declared"];
   std::printf("declared: coefficient %.4f, chi2 %.2f (fitted %.2f, held out %.2f), p = %.3g: %s\n",
               d["coefficient"].get<double>(), d["chi2"].get<double>(), d["chi2_fitted"].get<double>(),

@@ -1,4 +1,5 @@
 // Shared by the subcommands that take a job file.
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -22,6 +23,36 @@ bool load_job(const std::string& path, const std::vector<std::string>& sets, nlo
     return false;
   }
   return true;
+}
+
+int run_job_file(const std::string& path, const std::vector<std::string>& sets, const std::string& kind,
+                 const std::string& out_dir, int workers, bool quiet, nlohmann::json& result,
+                 const std::function<void(nlohmann::json&)>& adjust) {
+  nlohmann::json doc;
+  if (!load_job(path, sets, doc)) return 2;
+  if (adjust) adjust(doc);
+  if (!doc.contains("kind")) doc["kind"] = kind;
+  jobs::PreparedJob job;
+  try {
+    job = jobs::prepare_job(doc, std::filesystem::path(path).parent_path().string());
+    if (job.kind != kind) throw InputError("kind", "must be '" + kind + "' for demcal " + kind + " (got '" + job.kind + "')");
+  } catch (const InputError& e) {
+    std::cerr << "error: " << path << ": " << e.field << ": " << e.rule << "\n";
+    return 2;
+  }
+  ProgressPrinter printer(quiet);
+  jobs::JobHooks hooks;
+  hooks.progress = [&](const jobs::JobProgress& p) { printer(p); };
+  try {
+    result = jobs::execute_job(job, out_dir, {1, workers, nullptr}, hooks);
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.field << ": " << e.rule << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << kind << " failed: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace demcal::cli
