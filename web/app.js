@@ -376,8 +376,8 @@ class ListView {
     this.submitBtn = h('button', { type: 'submit', 'data-testid': 'submit-button' }, 'Submit job');
     const form = h('form', { class: 'card submit', onsubmit: (e) => { e.preventDefault(); this.submit(); } },
       h('h2', null, 'Submit a job'),
-      h('p', { class: 'hint' }, 'Choose a job file (kind "simulate" or "calibrate") or paste its JSON. ',
-        'A calibrate job that names its data set by path may be given that file too (choose both): it is sent inline.'),
+      h('p', { class: 'hint' }, 'Choose a job file (kind "simulate", "calibrate" or "diagnose") or paste its JSON. ',
+        'A calibrate or diagnose job that names its data set by path may be given that file too (choose both): it is sent inline.'),
       h('label', { class: 'file' }, 'Job file ', this.fileInput),
       this.text,
       h('div', { class: 'actions' }, this.submitBtn, this.submitMsg));
@@ -414,7 +414,7 @@ class ListView {
     }
     if (!doc || typeof doc !== 'object' || Array.isArray(doc)) return this.setMsg('a job is a JSON object', true);
     let body = this.text.value;
-    if (doc.kind === 'calibrate' && typeof doc.data === 'string') {
+    if ((doc.kind === 'calibrate' || doc.kind === 'diagnose') && typeof doc.data === 'string') {
       const base = doc.data.split(/[\\/]/).pop();
       const dataFile = (this.files || []).find((f) => f.name === base && f.json && typeof f.json.kind !== 'string');
       if (dataFile) body = JSON.stringify({ ...doc, data: dataFile.json });
