@@ -3,6 +3,20 @@
 
 #include "server/cli/commands.h"
 
+namespace {
+
+/// The options every job-running subcommand takes: the job file, --out, --set, --workers, --quiet.
+void add_job_options(CLI::App* sub, const char* job_help, std::string& job, const char* out_help, std::string& out,
+                     std::vector<std::string>& sets, int& workers, bool& quiet) {
+  sub->add_option("job", job, job_help)->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", out, out_help)->required();
+  sub->add_option("--set", sets, "Override a job field: key.path=value (repeatable)");
+  sub->add_option("--workers", workers, "Simulations at once (default: the job's dem.workers)")->check(CLI::Range(1, 256));
+  sub->add_flag("--quiet", quiet, "No progress on stderr");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"demcal: DEM angle-of-repose simulation and rolling-friction calibration"};
   app.require_subcommand(1);
@@ -36,31 +50,19 @@ int main(int argc, char** argv) {
 
   demcal::cli::CalibrateOptions cal;
   auto* calibrate = app.add_subcommand("calibrate", "Calibrate rolling-friction coefficients from measured angles");
-  calibrate->add_option("job", cal.job_path, "Calibration job (JSON)")->required()->check(CLI::ExistingFile);
-  calibrate->add_option("--out", cal.out_dir, "Output folder (calibration.json, report.md, figures, runs/)")->required();
-  calibrate->add_option("--set", cal.sets, "Override a job field: key.path=value (repeatable)");
+  add_job_options(calibrate, "Calibration job (JSON)", cal.job_path, "Output folder (calibration.json, report.md, figures, runs/)",
+                  cal.out_dir, cal.sets, cal.workers, cal.quiet);
   calibrate->add_flag("--replay", cal.replay, "Use the paper's simulated tables instead of the DEM");
-  calibrate->add_option("--workers", cal.workers, "Simulations at once (default: the job's dem.workers)")
-      ->check(CLI::Range(1, 256));
-  calibrate->add_flag("--quiet", cal.quiet, "No progress on stderr");
 
   demcal::cli::DiagnoseOptions dia;
   auto* diagnose = app.add_subcommand("diagnose", "Close the loop: residuals, trace them to a missing effect, add it");
-  diagnose->add_option("job", dia.job_path, "Diagnose job (JSON)")->required()->check(CLI::ExistingFile);
-  diagnose->add_option("--out", dia.out_dir, "Output folder (diagnosis.json, diagnosis.md, runs/)")->required();
-  diagnose->add_option("--set", dia.sets, "Override a job field: key.path=value (repeatable)");
-  diagnose->add_option("--workers", dia.workers, "Simulations at once (default: the job's dem.workers)")
-      ->check(CLI::Range(1, 256));
-  diagnose->add_flag("--quiet", dia.quiet, "No progress on stderr");
+  add_job_options(diagnose, "Diagnose job (JSON)", dia.job_path, "Output folder (diagnosis.json, diagnosis.md, runs/)",
+                  dia.out_dir, dia.sets, dia.workers, dia.quiet);
 
   demcal::cli::SynthOptions syn;
   auto* synth = app.add_subcommand("synth", "Make a synthetic measured data set, optionally with a hidden effect");
-  synth->add_option("job", syn.job_path, "Synth job (JSON)")->required()->check(CLI::ExistingFile);
-  synth->add_option("--out", syn.out_path, "Data set file to write (interchange format)")->required();
-  synth->add_option("--set", syn.sets, "Override a job field: key.path=value (repeatable)");
-  synth->add_option("--workers", syn.workers, "Simulations at once (default: the job's dem.workers)")
-      ->check(CLI::Range(1, 256));
-  synth->add_flag("--quiet", syn.quiet, "No progress on stderr");
+  add_job_options(synth, "Synth job (JSON)", syn.job_path, "Data set file to write (interchange format)", syn.out_path,
+                  syn.sets, syn.workers, syn.quiet);
 
   demcal::cli::ServeOptions srv;
   auto* serve = app.add_subcommand("serve", "Run the calibration service: REST API, job store, status page");

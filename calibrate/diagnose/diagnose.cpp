@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "calibrate/solvers/surrogate.h"
 #include "dem/errors.h"
@@ -169,16 +168,7 @@ class Engine {
     return f;
   }
 
-  double fitted_chi2(const Eigen::VectorXd& prediction) const {
-    const Eigen::VectorXd sig = sigma(), y = measured();
-    double c = 0;
-    for (size_t i = 0; i < keys_.size(); ++i) {
-      if (!keys_[i].fitted) continue;
-      const auto e = static_cast<Eigen::Index>(i);
-      c += std::pow((y[e] - prediction[e]) / sig[e], 2);
-    }
-    return c;
-  }
+  double fitted_chi2(const Eigen::VectorXd& prediction) const { return summarize(prediction, 0, 0, 1).chi2_fitted; }
 
   /// Weighted least squares on the fitted rows: the step dx (columns of J) from `base`,
   /// keeping x + dx inside [lo, hi] (active set: a variable that leaves is fixed at its bound).

@@ -1,6 +1,5 @@
 #include "calibrate/diagnose/diagnose_job.h"
 
-#include <filesystem>
 #include <fstream>
 
 #include "calibrate/effects/effect.h"
@@ -10,15 +9,9 @@
 
 namespace demcal::io {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-std::string resolve(const std::string& p, const std::string& base) {
-  const fs::path path(p);
-  return path.is_relative() ? (fs::path(base) / path).string() : p;
-}
 
 std::vector<std::string> strings(const json& j, const std::string& field) {
   if (!j.is_array()) throw InputError(field, "must be an array of strings");
@@ -49,7 +42,7 @@ DiagnoseJob parse_diagnose_job(const json& doc, const std::string& base_dir) {
   if (top.has("data") && doc["data"].is_object()) {
     job.data_inline = top.object("data");
   } else {
-    job.data_path = resolve(top.string("data"), base_dir);
+    job.data_path = resolve_path(top.string("data"), base_dir);
   }
   calib::DiagnoseSettings& s = job.settings;
   if (const json* d = top.optional_value("declared")) {
@@ -120,7 +113,7 @@ SynthJob parse_synth_job(const json& doc, const std::string& base_dir) {
   const std::string kind = top.string("kind", "synth");
   if (kind != "synth") throw InputError("kind", "must be 'synth' (got '" + kind + "')");
   job.name = top.string("name", "");
-  job.base = read_json_file(resolve(top.string("base"), base_dir), "base");
+  job.base = read_json_file(resolve_path(top.string("base"), base_dir), "base");
   if (const json* c = top.optional_value("containers")) {
     if (!c->is_object()) throw InputError("containers", "must map container ids to containers");
     for (auto it = c->begin(); it != c->end(); ++it) job.base["containers"][it.key()] = it.value();

@@ -46,5 +46,11 @@ Effect find_effect(const nlohmann::json& data, const std::string& name, const st
 std::set<std::string> container_materials(const nlohmann::json& data);
 double declared_wall_value(const nlohmann::json& data, const std::string& material, const std::string& key,
                            double fallback);
+/// One effect per container material that sets the seeds' wall value `key` on that material's
+/// walls and plate: named "<pattern.name>:<material>", parameter "<key>_<material>", absent at
+/// the declared value (else `fallback`); bounds, step and checks from `pattern`; `words` starts
+/// the description ("sliding friction of seeds on ").
+std::vector<Effect> per_wall_material(const nlohmann::json& data, const std::string& key, double fallback,
+                                      const Effect& pattern, const std::string& words);
 
 }  // namespace demcal::calib

@@ -26,28 +26,34 @@ double declared_wall_value(const nlohmann::json& data, const std::string& materi
   return fallback;
 }
 
-std::vector<Effect> wall_friction_effects(const nlohmann::json& data) {
+std::vector<Effect> per_wall_material(const nlohmann::json& data, const std::string& key, double fallback,
+                                      const Effect& pattern, const std::string& words) {
   std::vector<Effect> out;
   for (const std::string& m : container_materials(data)) {
-    const double declared = declared_wall_value(data, m, "static_friction", 0.3);
-    Effect e;
-    e.name = "wall_friction:" + m;
-    e.description = "sliding friction of seeds on " + m + " (walls and plate) other than the declared " + std::to_string(declared).substr(0, 5);
-    e.parameter = "static_friction_" + m;
-    e.unit = "";
+    const double declared = declared_wall_value(data, m, key, fallback);
+    Effect e = pattern;
+    e.name = pattern.name + ":" + m;
+    e.description = words + m + " (walls and plate) other than the declared " + std::to_string(declared).substr(0, 5);
+    e.parameter = key + "_" + m;
     e.off = declared;
-    e.lo = 0.05;
-    e.hi = 1.5;
-    e.step = 0.2;
-    e.verification = "rolling_slide";  // a sphere sliding then rolling on a wall: the wall friction law
-    e.apply = [m](nlohmann::json& job, double mu) {
+    e.apply = [m, key](nlohmann::json& job, double value) {
       for (nlohmann::json& w : job["interactions"]["walls"]) {
-        if (w.value("material", "") == m) w["static_friction"] = mu;
+        if (w.value("material", "") == m) w[key] = value;
       }
     };
     out.push_back(std::move(e));
   }
   return out;
+}
+
+std::vector<Effect> wall_friction_effects(const nlohmann::json& data) {
+  Effect pattern;
+  pattern.name = "wall_friction";
+  pattern.lo = 0.05;
+  pattern.hi = 1.5;
+  pattern.step = 0.2;
+  pattern.verification = "rolling_slide";  // a sphere sliding then rolling on a wall: the wall friction law
+  return per_wall_material(data, "static_friction", 0.3, pattern, "sliding friction of seeds on ");
 }
 
 }  // namespace demcal::calib

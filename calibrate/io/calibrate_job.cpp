@@ -1,12 +1,9 @@
 #include "calibrate/io/calibrate_job.h"
 
-#include <filesystem>
 
 #include "calibrate/io/json_reader.h"
 
 namespace demcal::io {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -17,11 +14,6 @@ calib::Bounds parse_bounds(const json& j, const std::string& field) {
   calib::Bounds b{j[0].get<double>(), j[1].get<double>()};
   if (!(b.lo >= 0 && b.hi > b.lo && b.hi <= 10)) throw InputError(field, "needs 0 <= lo < hi <= 10");
   return b;
-}
-
-std::string resolve(const std::string& p, const std::string& base) {
-  fs::path path(p);
-  return path.is_relative() ? (fs::path(base) / path).string() : p;
 }
 
 }  // namespace
@@ -35,7 +27,7 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
   if (top.has("data") && doc["data"].is_object()) {
     job.data_inline = top.object("data");  // the data set itself (the service accepts it inline)
   } else {
-    job.data_path = resolve(top.string("data"), base_dir);
+    job.data_path = resolve_path(top.string("data"), base_dir);
   }
   job.simulator = top.string("simulator", "dem");
   if (job.simulator != "dem" && job.simulator != "replay") {

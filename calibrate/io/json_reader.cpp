@@ -1,5 +1,7 @@
 #include "calibrate/io/json_reader.h"
 
+#include <filesystem>
+
 #include <cmath>
 #include <sstream>
 
@@ -121,6 +123,11 @@ void apply_override(json& doc, const std::string& assignment) {
     node = &(*node)[key];
     start = dot + 1;
   }
+}
+
+std::string resolve_path(const std::string& p, const std::string& base) {
+  const std::filesystem::path path(p);
+  return path.is_relative() ? (std::filesystem::path(base) / path).string() : p;
 }
 
 }  // namespace demcal::io

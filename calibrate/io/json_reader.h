@@ -49,6 +49,9 @@ class JsonReader {
   std::set<std::string> seen_;
 };
 
+/// `p` taken from `base` when relative (paths inside job files are relative to the job file).
+std::string resolve_path(const std::string& p, const std::string& base);
+
 /// Apply "a.b.c=value" to a JSON document; value is parsed as JSON when it parses, else taken
 /// as a string. Missing intermediate objects are created; a misspelt key is then caught by
 /// the strict reader as an unknown key.

@@ -135,4 +135,14 @@ void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMe
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
+json write_simulation_files(const std::filesystem::path& dir, const SimulateJob& job, const dem::ReposeTestResult& r) {
+  const json result = repose_result_json(job, r);
+  write_text(dir / "result.json", result.dump(2) + "\n");
+  write_timeseries_csv(dir / "timeseries.csv", r);
+  write_silhouette_csv(dir / "silhouette.csv", r.measurement);
+  dem::write_vtu((dir / "final.vtu").string(), r.points);
+  write_dump(dir / "final.dump", r);
+  return result;
+}
+
 }  // namespace demcal::io

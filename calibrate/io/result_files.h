@@ -20,6 +20,10 @@ void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTe
 /// Final state as a LAMMPS-style dump (ITEM: ATOMS id type mol radius x y z vx vy vz), so that
 /// `demcal measure` and other engines' tools read demcal's piles too.
 void write_dump(const std::filesystem::path& path, const dem::ReposeTestResult& r);
+/// Everything a simulate job writes into `dir` — result.json, timeseries.csv, silhouette.csv,
+/// final.vtu, final.dump — and the result document.
+nlohmann::json write_simulation_files(const std::filesystem::path& dir, const SimulateJob& job,
+                                      const dem::ReposeTestResult& r);
 void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMeasurement& m);
 
 }  // namespace demcal::io

@@ -326,8 +326,7 @@ SimulateJob parse_simulate_job(const nlohmann::json& doc, const std::string& bas
   // Optional initial state from another engine's data file (spheres of one species).
   if (const json* init = top.optional_value("initial_state")) {
     JsonReader r(*init, "initial_state");
-    std::filesystem::path file = r.string("lammps_data");
-    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    const std::filesystem::path file = resolve_path(r.string("lammps_data"), base_dir);
     const int s = species_of(r.field("species"), r.string("species"));
     if (def.world.species[s].material < 0) throw InputError(r.field("species"), "has no material");
     r.finish();

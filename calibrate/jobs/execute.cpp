@@ -33,13 +33,7 @@ json run_simulation(const PreparedJob& job, const std::string& out_dir, const Jo
     };
   }
   const dem::ReposeTestResult r = dem::run_repose_test(sj.def, step, hooks.stop);
-  const json result = io::repose_result_json(sj, r);
-  const fs::path out(out_dir);
-  io::write_text(out / "result.json", result.dump(2) + "\n");
-  io::write_timeseries_csv(out / "timeseries.csv", r);
-  io::write_silhouette_csv(out / "silhouette.csv", r.measurement);
-  dem::write_vtu((out / "final.vtu").string(), r.points);
-  io::write_dump(out / "final.dump", r);
+  const json result = io::write_simulation_files(out_dir, sj, r);
   if (hooks.progress) hooks.progress({"done", 1, 1, 1, 0, r.simulated_s, sj.def.max_time_s});
   return result;
 }

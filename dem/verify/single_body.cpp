@@ -34,6 +34,23 @@ WallDef floor_plane() {
   return w;
 }
 
+std::vector<WallDef> cube_planes(double L) {
+  std::vector<WallDef> walls;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      WallDef w;
+      w.name = "box";
+      w.kind = WallKind::kPlane;
+      w.normal = Vec3::Zero();
+      w.normal[axis] = side == 0 ? 1.0 : -1.0;
+      w.origin = Vec3::Zero();
+      w.origin[axis] = side == 0 ? 0.0 : L;
+      walls.push_back(w);
+    }
+  }
+  return walls;
+}
+
 double E_star_wall(const TestMaterial& m) { return m.E / (1.0 - m.nu * m.nu); }
 double E_star_pair(const TestMaterial& m) { return 0.5 * E_star_wall(m); }
 

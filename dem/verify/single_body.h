@@ -15,6 +15,8 @@ WorldDef test_world(const TestMaterial& m, const InteractionDef& inter, std::vec
                     double rayleigh_fraction, const Vec3& gravity);
 
 WallDef floor_plane();
+/// The six inward-facing planes of the cube [0, L]³ (x−, x+, y−, y+, z−, z+).
+std::vector<WallDef> cube_planes(double L);
 
 /// Effective Young's modulus against a rigid wall, E/(1−ν²), and between two equal spheres.
 double E_star_wall(const TestMaterial& m);

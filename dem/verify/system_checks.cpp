@@ -17,19 +17,7 @@ std::vector<CheckResult> system_checks() {
   d.static_friction = 0.0;
   d.rolling_friction = 0.0;
   const double L = 0.05, R = 0.004;
-  std::vector<WallDef> walls;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int side = 0; side < 2; ++side) {
-      WallDef w;
-      w.name = "box";
-      w.kind = WallKind::kPlane;
-      w.normal = Vec3::Zero();
-      w.normal[axis] = side == 0 ? 1.0 : -1.0;
-      w.origin = Vec3::Zero();
-      w.origin[axis] = side == 0 ? 0.0 : L;
-      walls.push_back(w);
-    }
-  }
+  const std::vector<WallDef> walls = cube_planes(L);
   World world(test_world(m, d, walls, 0.05, Vec3(0, 0, -9.81)));
   Rng rng(7);
   for (int i = 0; i < 20; ++i) {

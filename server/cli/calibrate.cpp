@@ -1,32 +1,12 @@
 // demcal calibrate JOB.json --out DIR [--replay]: rolling-friction coefficients from measured
 // angles, with intervals, identifiability and validation; calibration.json and report.md.
-#include <chrono>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <memory>
 
-#include <mutex>
-
-#include "calibrate/jobs/execute.h"
-#include "dem/errors.h"
 #include "server/cli/commands.h"
 
 namespace demcal::cli {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
-
-void ProgressPrinter::operator()(const jobs::JobProgress& p) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (quiet_ || (p.done == last_done_ && p.phase == last_phase_)) return;  // not the simulation clock
-  last_done_ = p.done;
-  last_phase_ = p.phase;
-  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  std::fprintf(stderr, "[%6.0f s] %s: %d/%d evaluations, %d simulations run\n", el, p.phase.c_str(), p.done, p.planned,
-               p.simulations);
-}
 
 int run_calibrate(const CalibrateOptions& o) {
   json result;

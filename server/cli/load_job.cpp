@@ -1,4 +1,6 @@
 // Shared by the subcommands that take a job file.
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -23,6 +25,16 @@ bool load_job(const std::string& path, const std::vector<std::string>& sets, nlo
     return false;
   }
   return true;
+}
+
+void ProgressPrinter::operator()(const jobs::JobProgress& p) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (quiet_ || (p.done == last_done_ && p.phase == last_phase_)) return;  // not the simulation clock
+  last_done_ = p.done;
+  last_phase_ = p.phase;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  std::fprintf(stderr, "[%6.0f s] %s: %d/%d evaluations, %d simulations run\n", el, p.phase.c_str(), p.done, p.planned,
+               p.simulations);
 }
 
 int run_job_file(const std::string& path, const std::vector<std::string>& sets, const std::string& kind,

@@ -59,13 +59,9 @@ int run_simulate(const SimulateOptions& o) {
   }
   if (!o.quiet) std::fprintf(stderr, "\n");
 
-  const json result = io::repose_result_json(job, r);
+  json result;
   try {
-    io::write_text(fs::path(o.out_dir) / "result.json", result.dump(2) + "\n");
-    io::write_timeseries_csv(fs::path(o.out_dir) / "timeseries.csv", r);
-    io::write_silhouette_csv(fs::path(o.out_dir) / "silhouette.csv", r.measurement);
-    dem::write_vtu((fs::path(o.out_dir) / "final.vtu").string(), r.points);
-    io::write_dump(fs::path(o.out_dir) / "final.dump", r);
+    result = io::write_simulation_files(o.out_dir, job, r);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -69,19 +69,7 @@ std::uint64_t box_scene_hash(double k) {
   d.rolling_friction = 0.05;
   d.cohesion_energy_density = k;
   const double L = 0.03, R = 0.003;
-  std::vector<WallDef> walls;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int side = 0; side < 2; ++side) {
-      WallDef w;
-      w.name = "box";
-      w.kind = WallKind::kPlane;
-      w.normal = Vec3::Zero();
-      w.normal[axis] = side == 0 ? 1.0 : -1.0;
-      w.origin = Vec3::Zero();
-      w.origin[axis] = side == 0 ? 0.0 : L;
-      walls.push_back(w);
-    }
-  }
+  const std::vector<WallDef> walls = verify::cube_planes(L);
   World world(verify::test_world({1e7, 0.3, 1000}, d, walls, 0.2, Vec3(0, 0, -9.81)));
   for (int i = 0; i < 27; ++i) {
     const Vec3 p(0.008 + 0.007 * (i % 3) + 0.0005 * (i % 2), 0.008 + 0.007 * ((i / 3) % 3),
