@@ -72,7 +72,9 @@ class ServiceTest(unittest.TestCase):
 
     # --- a simulation, followed by its events -----------------------------------------------
     def test_simulation_progress_events_result_and_artifacts(self):
-        job_id = self.submit(small_simulation())
+        # The DEM loop reports its clock once a second of wall time, so the pile must take a few
+        # seconds for the events to show the clock moving: 400 spheres take about 3.5 s here.
+        job_id = self.submit(small_simulation(count=400))
         events = self.server.events(job_id)
         self.assertEqual(events[-1][0], "end")
         final = events[-1][1]
