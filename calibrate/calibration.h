@@ -38,6 +38,12 @@ struct CalibrationSettings {
   ParamValues fixed;                  ///< start/fixed values for pairs not being fitted
   std::vector<std::string> validate;  ///< experiments predicted with the result (held out)
   double sim_std_floor = 0.1;         ///< lower bound on the simulation std estimate (unit: deg)
+  /// Replicates until determined (surrogate): while a coefficient's interval is wider than
+  /// this, more replicates (common random numbers) are run at every sweep value, doubling up to
+  /// max_replicates, unless the numbers show that more cannot help (docs/calibration.md).
+  /// 0 = a fixed design of `replicates` per value. (unit: dimensionless, the coefficient's)
+  double interval_tolerance = 0;
+  int max_replicates = 8;             ///< ceiling of the sequential design (unit: packings per value)
 };
 
 struct SweepPoint {
@@ -60,6 +66,10 @@ struct CoefficientResult {
   std::vector<double> fit_coefficients;
   std::vector<SweepPoint> sweep;
   double confirm = 0;                 ///< simulated mean at the value (confirming run) (unit: deg)
+  int replicates = 0;                 ///< packings per sweep value at the end (the sequential design may add some)
+  /// The sequential design's verdict: "fixed design", "determined", "measurement-limited",
+  /// "out of reach", "at max_replicates".
+  std::string design;
   int requests = 0, simulations = 0;  ///< parameter-value × replicate evaluations; actual runs
 };
 

@@ -36,12 +36,13 @@ std::string canonical_pair(const std::string& a, const std::string& b) {
 
 double Observation::get(const std::string& observable) const {
   if (observable == "angle") return angle;
+  if (observable == "angle_xy") return angle_xy;
   if (observable == "angle_x") return angle_x;
   if (observable == "angle_y") return angle_y;
   if (observable == "pile_height") return pile_height;
   if (observable == "pile_diameter") return pile_diameter;
   throw InputError("observable",
-                   "unknown observable '" + observable + "' (angle, angle_x, angle_y, pile_height, pile_diameter)");
+                   "unknown observable '" + observable + "' (angle, angle_xy, angle_x, angle_y, pile_height, pile_diameter)");
 }
 
 }  // namespace demcal::calib

@@ -32,7 +32,9 @@ struct EvalRequest {
 
 struct Observation {
   bool ok = false;
-  double angle = 0, angle_x = 0, angle_y = 0;  ///< (unit: deg)
+  double angle = 0;                ///< the pile's angle over all measured azimuths (unit: deg)
+  double angle_xy = 0;             ///< mean of the x and y views: the lab's reading of one pile (unit: deg)
+  double angle_x = 0, angle_y = 0; ///< (unit: deg)
   double pile_height = 0, pile_diameter = 0;   ///< (unit: mm)
   bool settled = true;
   bool cached = false;   ///< answered from the evaluation cache

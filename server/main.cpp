@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   auto* measure = app.add_subcommand("measure", "Measure the pile in a LAMMPS/LIGGGHTS dump file");
   measure->add_option("dump", mea.dump_path, "dump custom file with x y z radius|diameter")->required()->check(CLI::ExistingFile);
   measure->add_option("--plate-z-mm", mea.plate_z_mm, "height of the bottom plate (mm)");
+  measure->add_option("--azimuths", mea.azimuths, "views over half a turn averaged into angle_deg (2 = x and y only)")
+      ->check(CLI::Range(2, 360));
 
   demcal::cli::ShapesOptions sha;
   auto* shapes = app.add_subcommand("shapes", "Seed templates against the paper's solids; VTU/STL files");

@@ -6,6 +6,8 @@
 // experiment gives only those.
 #include "calibrate/data/measured.h"
 
+#include "calibrate/data/protocol.h"
+
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -94,6 +96,7 @@ MeasuredDataSet parse_measured_data(const json& doc, const std::string& source) 
     if (doc.contains("containers") && !doc["containers"].contains(e.container)) {
       throw InputError(f + ".container", "names no entry of 'containers' ('" + e.container + "')");
     }
+    if (doc.contains("containers")) read_protocol(doc["containers"], e.container);  // checked here, used by the DEM
     if (!m.contains("composition") || !m["composition"].is_object() || m["composition"].empty()) {
       throw InputError(f + ".composition", "is required (shape name → seed count)");
     }

@@ -43,10 +43,15 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
   s.replicates = static_cast<int>(reps);
   s.confidence = top.in_range("confidence", top.number("confidence", 0.95), 0.5, 0.999);
   s.observable = top.string("observable", "angle");
-  if (s.observable != "angle" && s.observable != "angle_x" && s.observable != "angle_y") {
-    throw InputError("observable", "must be angle, angle_x or angle_y");
+  if (s.observable != "angle" && s.observable != "angle_xy" && s.observable != "angle_x" && s.observable != "angle_y") {
+    throw InputError("observable", "must be angle, angle_xy, angle_x or angle_y");
   }
   s.sim_std_floor = top.positive("sim_std_floor_deg", top.number("sim_std_floor_deg", 0.1));
+  s.interval_tolerance = top.number("interval_tolerance", 0.0);
+  if (!(s.interval_tolerance >= 0)) throw InputError("interval_tolerance", "must be >= 0 (0 = a fixed design)");
+  const std::int64_t max_reps = top.integer("max_replicates", std::max<std::int64_t>(8, reps));
+  if (max_reps < reps || max_reps > 64) throw InputError("max_replicates", "must be a whole number in [replicates, 64]");
+  s.max_replicates = static_cast<int>(max_reps);
 
   if (const json* sol = top.optional_value("solver")) {
     JsonReader r(*sol, "solver");

@@ -30,6 +30,12 @@ json flank_json(const dem::FlankFit& f) {
 json measurement_json(const dem::ReposeMeasurement& m) {
   json j;
   j["angle_deg"] = m.angle * kDegPerRad;
+  j["angle_xy_deg"] = m.angle_xy * kDegPerRad;
+  json views = json::array();
+  for (double a : m.view_angles) views.push_back(a * kDegPerRad);
+  j["view_angles_deg"] = views;
+  j["view_angles_std_deg"] = m.view_angles_std * kDegPerRad;
+  j["azimuths"] = m.used.azimuths;
   j["angle_x_deg"] = m.angle_x * kDegPerRad;
   j["angle_y_deg"] = m.angle_y * kDegPerRad;
   j["angle_stderr_deg"] = m.angle_stderr * kDegPerRad;
@@ -55,6 +61,7 @@ json repose_result_json(const SimulateJob& job, const dem::ReposeTestResult& r) 
     j = json::object();
     j["angle_deg"] = b.angle * kDegPerRad;
     j["angle_y_deg"] = b.angle * kDegPerRad;
+    j["angle_xy_deg"] = b.angle * kDegPerRad;
     j["angle_x_deg"] = nullptr;
     j["angle_stderr_deg"] = b.angle_stderr * kDegPerRad;
     j["box_slope"] = flank_json(b.fit);

@@ -254,6 +254,8 @@ SimulateJob parse_simulate_job(const nlohmann::json& doc, const std::string& bas
   def.settle_speed = time.positive("settle_speed_mm_s", time.number("settle_speed_mm_s", kSettleSpeedMmS)) * kMm;
   def.rest_speed = time.positive("rest_speed_mm_s", time.number("rest_speed_mm_s", kRestSpeedMmS)) * kMm;
   def.rest_window_s = time.positive("rest_window_s", time.number("rest_window_s", kRestWindowS));
+  def.rest_time_s = time.number("rest_time_s", 0.0);
+  if (!(def.rest_time_s >= 0)) throw InputError("time.rest_time_s", "must be >= 0 (0 = until at rest)");
   def.sample_interval_s = time.positive("sample_interval_s", time.number("sample_interval_s", kSampleIntervalS));
   def.world.skin = time.number("skin_mm", kSkinMm) * kMm;
   time.finish();
@@ -332,6 +334,8 @@ SimulateJob parse_simulate_job(const nlohmann::json& doc, const std::string& bas
     def.plate_material = material_of(c.field("plate_material"), c.string("plate_material"));
     def.lift_speed = c.positive("lift_speed_mm_s", c.number("lift_speed_mm_s", kLiftSpeedMmS)) * kMm;
     def.fill_fraction = c.in_range("fill_fraction", c.number("fill_fraction", kFillFraction), 0.01, 0.5);
+    def.lift_end_height = c.number("lift_end_mm", 0.0) * kMm;
+    if (!(def.lift_end_height >= 0)) throw InputError("container.lift_end_mm", "must be >= 0 (0 = one particle diameter above the pile)");
     if (type == "cylinder") {
       if (job.scenario != "cylinder_lift") throw InputError("container.type", "cylinder needs scenario cylinder_lift");
       def.container = dem::ContainerKind::kCylinder;
@@ -395,6 +399,14 @@ SimulateJob parse_simulate_job(const nlohmann::json& doc, const std::string& bas
         }
       }
     }
+  }
+  // The measurement: views of the pile averaged into its angle.
+  if (const json* meas = top.optional_value("measurement")) {
+    JsonReader m(*meas, "measurement");
+    const std::int64_t n = m.integer("azimuths", def.measure_azimuths);
+    if (n < 2 || n > 360) throw InputError("measurement.azimuths", "must be an integer in [2, 360]");
+    def.measure_azimuths = static_cast<int>(n);
+    m.finish();
   }
   // Optional initial state from another engine's data file (spheres of one species).
   if (const json* init = top.optional_value("initial_state")) {
@@ -476,7 +488,8 @@ json encode_simulate_job(const SimulateJob& job) {
                  {"stiffness_scale", job.stiffness_scale},         {"max_s", d.max_time_s},
                  {"settle_min_s", d.settle_min_s},                 {"settle_max_s", d.settle_max_s},
                  {"settle_speed_mm_s", d.settle_speed / kMm},      {"rest_speed_mm_s", d.rest_speed / kMm},
-                 {"rest_window_s", d.rest_window_s},               {"sample_interval_s", d.sample_interval_s},
+                 {"rest_window_s", d.rest_window_s},               {"rest_time_s", d.rest_time_s},
+                 {"sample_interval_s", d.sample_interval_s},
                  {"skin_mm", d.world.skin / kMm}};
   json materials = json::object();
   for (const MaterialDef& m : d.world.materials) {
@@ -495,7 +508,8 @@ json encode_simulate_job(const SimulateJob& job) {
   json c = {{"material", d.world.materials.at(d.container_material).name},
             {"plate_material", d.world.materials.at(d.plate_material).name},
             {"lift_speed_mm_s", d.lift_speed / kMm},
-            {"fill_fraction", d.fill_fraction}};
+            {"fill_fraction", d.fill_fraction},
+            {"lift_end_mm", d.lift_end_height / kMm}};
   if (d.container == dem::ContainerKind::kCylinder) {
     c["type"] = "cylinder";
     c["inner_diameter_mm"] = d.tube_inner_diameter / kMm;
@@ -507,6 +521,7 @@ json encode_simulate_job(const SimulateJob& job) {
     c["height_mm"] = d.box_size.z() / kMm;
   }
   doc["container"] = c;
+  doc["measurement"] = {{"azimuths", d.measure_azimuths}};
   const char* lever = d.world.lever_arm == dem::LeverArm::kCentreOfMass      ? "centre_of_mass"
                       : d.world.lever_arm == dem::LeverArm::kSubSphereRadius ? "sub_sphere_radius"
                                                                              : "effective_radius";

@@ -22,6 +22,7 @@
 // compares it with this fit (this is how the Eq. 23 intercept typo shows up).
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "calibrate/methods/method.h"
 #include "calibrate/simulators/replay_simulator.h"
@@ -38,13 +39,16 @@ void add(std::string& note, const std::string& more) {
   if (!more.empty()) note += (note.empty() ? "" : "; ") + more;
 }
 
-/// Simulates `mus` × replicates in one batch; points with no successful run are dropped.
+/// Simulates `mus` × replicates k0 .. k1 − 1 in one batch; points with no successful run are
+/// dropped (k1 = −1: k1 = settings.replicates).
 std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const Experiment& e, const ParamValues& base,
-                                const std::vector<double>& mus, const std::string& phase, std::string& note) {
-  const int R = ctx.settings.replicates;
+                                const std::vector<double>& mus, const std::string& phase, std::string& note,
+                                int k0 = 0, int k1 = -1) {
+  if (k1 < 0) k1 = ctx.settings.replicates;
+  const int R = k1 - k0;
   std::vector<EvalRequest> batch;
   for (double mu : mus)
-    for (int k = 0; k < R; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, {}});
+    for (int k = k0; k < k1; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, {}});
   const std::vector<Observation> obs = ctx.evaluate(batch, phase);
   std::vector<SweepPoint> pts;
   int failed = 0, unsettled = 0;
@@ -74,6 +78,75 @@ std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const 
   if (failed > 0) add(note, std::to_string(failed) + " of " + std::to_string(batch.size()) + " runs failed (" + first_error + ")");
   if (pts.empty()) throw SimulationError(phase + ": every run failed: " + first_error);
   return pts;
+}
+
+/// Replicates until determined: doubles the packings at every sweep value (replicate k keeps
+/// seed base + k, so the new runs share their packings across values) until the coefficient's
+/// interval is narrower than settings.interval_tolerance, or the numbers show that more runs
+/// cannot get there: the measured mean lies outside what the fit reaches over the bounds
+/// ("out of reach"), or its standard error alone, through the slope, spans more than the
+/// tolerance ("measurement-limited"); else it stops at settings.max_replicates. `analyse`
+/// refits from r.sweep and updates fit, iv and value. Returns the verdict; the note says it with numbers.
+std::string sequential_design(RunContext& ctx, CoefficientResult& r, const Experiment& e, const ParamValues& base,
+                              const Bounds& b, const Target& t, const std::string& phase, std::string& note,
+                              const SurrogateFit& fit, const Interval& iv, const double& value,
+                              const std::function<void()>& analyse) {
+  const CalibrationSettings& s = ctx.settings;
+  const double tol = s.interval_tolerance;
+  std::vector<double> mus;
+  for (const SweepPoint& p : r.sweep) mus.push_back(p.mu);
+  const int start = r.replicates;
+  for (;;) {
+    const bool closed = !iv.empty && !iv.covers_range;
+    const double width = closed ? iv.hi - iv.lo : b.hi - b.lo;
+    const std::string runs = std::to_string(r.replicates) + " packings per value (started with " +
+                             std::to_string(start) + ")";
+    if (closed && width <= tol) {
+      add(note, "determined: interval width " + fmt(width, 3) + " <= tolerance " + fmt(tol, 3) + " with " + runs);
+      return "determined";
+    }
+    // What the model reaches over the bounds, with the fit's own uncertainty at each end.
+    const double at_lo = fit.predict(b.lo), at_hi = fit.predict(b.hi);
+    const double reach_lo = std::min(at_lo, at_hi) - ctx.z * std::max(fit.std_error(b.lo), fit.std_error(b.hi));
+    const double reach_hi = std::max(at_lo, at_hi) + ctx.z * std::max(fit.std_error(b.lo), fit.std_error(b.hi));
+    if (t.mean + ctx.z * t.se < reach_lo || t.mean - ctx.z * t.se > reach_hi) {
+      add(note, "out of reach: the measured " + fmt(t.mean) + " ± " + fmt(ctx.z * t.se, 3) + " lies outside [" +
+                    fmt(reach_lo) + ", " + fmt(reach_hi) + "], what the fit reaches over [" + fmt(b.lo) + ", " +
+                    fmt(b.hi) + "] with its own uncertainty, after " + runs + "; more packings narrow that range, they do not move it");
+      return "out of reach";
+    }
+    const double slope = std::abs(fit.derivative(value));
+    const double floor = slope > 0 ? 2.0 * ctx.z * t.se / slope : b.hi - b.lo;
+    if (floor > tol) {
+      add(note, "measurement-limited: the measured mean's standard error " + fmt(t.se, 3) + " alone, through the slope " +
+                    fmt(slope, 3) + ", gives an interval at least " + fmt(floor, 3) + " wide, over the tolerance " +
+                    fmt(tol, 3) + " whatever the number of packings (width now " + fmt(width, 3) + " with " + runs + ")");
+      return "measurement-limited";
+    }
+    if (r.replicates >= s.max_replicates) {
+      add(note, "at max_replicates: interval width " + fmt(width, 3) + " > tolerance " + fmt(tol, 3) + " with " + runs);
+      return "at max_replicates";
+    }
+    const int next = std::min(2 * r.replicates, s.max_replicates);
+    ctx.plan(static_cast<int>(mus.size()) * (next - r.replicates));
+    std::string failures;
+    const std::vector<SweepPoint> more =
+        observe(ctx, r.pair, e, base, mus,
+                phase + ": replicates " + std::to_string(r.replicates + 1) + "-" + std::to_string(next), failures,
+                r.replicates, next);
+    add(note, failures);
+    for (const SweepPoint& m : more) {
+      for (SweepPoint& p : r.sweep) {
+        if (p.mu != m.mu) continue;
+        p.values.insert(p.values.end(), m.values.begin(), m.values.end());
+        double sum = 0;
+        for (double v : p.values) sum += v;
+        p.mean = sum / static_cast<double>(p.values.size());
+      }
+    }
+    r.replicates = next;
+    analyse();
+  }
 }
 
 std::string paper_comparison(const RunContext& ctx, const Experiment& e, const SurrogateFit* fit,
@@ -120,6 +193,8 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
   r.experiment = e.id;
   r.target = t.mean;
   r.target_std_error = t.se;
+  r.replicates = s.replicates;
+  r.design = "fixed design";
   std::string note = t.note;
 
   SurrogateFit fit;
@@ -144,28 +219,39 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
     if (r.sweep.size() < need)
       throw SimulationError(phase + ": only " + std::to_string(r.sweep.size()) + " sweep values gave a result, the " +
                             s.fit + " fit needs " + std::to_string(need) + " (" + note + ")");
-    std::vector<Sample> samples;
-    for (const SweepPoint& p : r.sweep)
-      for (double v : p.values) samples.push_back({p.mu, v});
-    int dof = 0;
-    double sd = pooled_replicate_std(r.sweep, &dof);
-    std::string how = "pooled over the replicates of " + std::to_string(r.sweep.size()) + " values";
-    if (dof == 0) {
-      sd = polynomial_residual_std(samples, s.fit == "quadratic" ? 2 : 1, &dof);
-      how = "from the fit residuals, dof = " + std::to_string(std::max(dof, 0));
+    // The fit, root and interval from the sweep so far; `say` adds its words to the note
+    // (the sequential design below repeats this silently and reports the last round).
+    std::string fit_note;
+    auto analyse = [&] {
+      fit_note.clear();
+      std::vector<Sample> samples;
+      for (const SweepPoint& p : r.sweep)
+        for (double v : p.values) samples.push_back({p.mu, v});
+      int dof = 0;
+      double sd = pooled_replicate_std(r.sweep, &dof);
+      std::string how = "pooled over the replicates of " + std::to_string(r.sweep.size()) + " values";
+      if (dof == 0) {
+        sd = polynomial_residual_std(samples, s.fit == "quadratic" ? 2 : 1, &dof);
+        how = "from the fit residuals, dof = " + std::to_string(std::max(dof, 0));
+      }
+      if (sd < s.sim_std_floor) how += ", raised to the floor " + fmt(s.sim_std_floor, 3) + " from " + fmt(sd, 3);
+      r.sim_std = std::max(sd, s.sim_std_floor);
+      add(fit_note, "simulation std " + fmt(r.sim_std, 3) + " (" + how + ")");
+      fit = fit_surrogate(s.fit, samples, r.sim_std * r.sim_std);
+      const RootResult root = find_root(fit, t.mean, b.lo, b.hi);
+      add(fit_note, root.note);
+      root_found = root.found;
+      value = root.mu;
+      // Common random numbers: every sweep value shares replicate k's packing offset, so the
+      // fitted level carries sim_std²/replicates beyond the regression variance.
+      const double se_eff = std::sqrt(t.se * t.se + r.sim_std * r.sim_std / r.replicates);
+      iv = inverse_prediction_interval(fit, t.mean, se_eff, b.lo, b.hi, ctx.z);
+    };
+    analyse();
+    if (s.interval_tolerance > 0) {
+      r.design = sequential_design(ctx, r, e, base, b, t, phase, note, fit, iv, value, analyse);
     }
-    if (sd < s.sim_std_floor) how += ", raised to the floor " + fmt(s.sim_std_floor, 3) + " from " + fmt(sd, 3);
-    r.sim_std = std::max(sd, s.sim_std_floor);
-    add(note, "simulation std " + fmt(r.sim_std, 3) + " (" + how + ")");
-    fit = fit_surrogate(s.fit, samples, r.sim_std * r.sim_std);
-    const RootResult root = find_root(fit, t.mean, b.lo, b.hi);
-    add(note, root.note);
-    root_found = root.found;
-    value = root.mu;
-    // Common random numbers: every sweep value shares replicate k's packing offset, so the
-    // fitted level carries sim_std²/replicates beyond the regression variance.
-    const double se_eff = std::sqrt(t.se * t.se + r.sim_std * r.sim_std / s.replicates);
-    iv = inverse_prediction_interval(fit, t.mean, se_eff, b.lo, b.hi, ctx.z);
+    add(note, fit_note);
   } else {
     NloptRootProblem p;
     p.algorithm = s.algorithm;
@@ -207,7 +293,7 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
   in.target = t.mean;
   in.target_se = t.se;
   in.sim_std = r.sim_std;
-  in.replicates = s.replicates;
+  in.replicates = r.replicates;
   in.z = ctx.z;
   in.interval = iv;
   in.observable = s.observable;
@@ -234,10 +320,11 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
 
   if (s.solver == "surrogate") {
     std::string failures;
-    const std::vector<SweepPoint> c = observe(ctx, pair, e, base, {r.value}, phase + ": confirming run", failures);
+    const std::vector<SweepPoint> c =
+        observe(ctx, pair, e, base, {r.value}, phase + ": confirming run", failures, 0, r.replicates);
     add(note, failures);
     r.confirm = c.front().mean;
-    const double band = ctx.z * std::sqrt(t.se * t.se + r.sim_std * r.sim_std / s.replicates);
+    const double band = ctx.z * std::sqrt(t.se * t.se + r.sim_std * r.sim_std / r.replicates);
     if (r.identifiable && std::abs(r.confirm - t.mean) > band)
       add(note, "the confirming run gives " + fmt(r.confirm) + ", off the target " + fmt(t.mean) +
                     " by more than the noise band " + fmt(band, 3) + ": the surrogate does not hold near the root");

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "calibrate/cache/eval_cache.h"
+#include "calibrate/data/protocol.h"
 #include "calibrate/io/result_files.h"
 #include "calibrate/report/svg_plot.h"
 #include "calibrate/simulators/dem_simulator.h"
@@ -56,6 +57,8 @@ json calibration_json(const io::CalibrateJob& job, const calib::CalibrationResul
   j["settings"] = {{"fit", job.settings.fit},
                    {"sweep", job.settings.sweep},
                    {"replicates", job.settings.replicates},
+                   {"interval_tolerance", job.settings.interval_tolerance},
+                   {"max_replicates", job.settings.max_replicates},
                    {"confidence", job.settings.confidence},
                    {"observable", job.settings.observable},
                    {"bounds_default", {job.settings.default_bounds.lo, job.settings.default_bounds.hi}},
@@ -87,6 +90,8 @@ json calibration_json(const io::CalibrateJob& job, const calib::CalibrationResul
                       {"confirm_deg", c.confirm},
                       {"evaluations", c.requests},
                       {"simulations", c.simulations},
+                      {"replicates", c.replicates},
+                      {"design", c.design},
                       {"sweep", sweep}});
   }
   j["coefficients"] = coeffs;
@@ -106,6 +111,7 @@ json calibration_json(const io::CalibrateJob& job, const calib::CalibrationResul
   j["simulations"] = r.simulations;
   j["wall_s"] = r.wall_s;
   j["notes"] = r.notes;
+  if (job.simulator == "dem") j["protocol"] = calib::DemSimulator(data, job.dem, nullptr).protocols();
   return j;
 }
 
@@ -125,12 +131,20 @@ void write_calibration_report(const std::string& out_dir, const io::CalibrateJob
        << job.dem.count_scale << ", rolling model " << job.dem.rolling_model << ", lever arm " << job.dem.lever_arm << "\n";
   }
   md << "- evaluations: " << r.requests << " requests, " << r.simulations << " simulations run (the rest from the cache), wall "
-     << fmt(r.wall_s, 3) << " s\n\n";
-  md << "## Coefficients\n\n| pair | experiment | value | interval | status | target (deg) | slope (deg per unit) | evaluations | note |\n|---|---|---|---|---|---|---|---|---|\n";
+     << fmt(r.wall_s, 3) << " s\n";
+  if (job.simulator == "dem") {
+    const json protocols = calib::DemSimulator(data, job.dem, nullptr).protocols();
+    for (auto it = protocols.begin(); it != protocols.end(); ++it) {
+      md << "- protocol, " << it.key() << ": " << calib::protocol_line(it.value()) << "\n";
+    }
+  }
+  md << "\n";
+  md << "## Coefficients\n\n| pair | experiment | value | interval | status | target (deg) | slope (deg per unit) | packings per value | evaluations | note |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const calib::CoefficientResult& c : r.steps) {
     md << "| " << c.pair << " | " << c.experiment << " | " << fmt(c.value) << " | [" << fmt(c.lo) << ", " << fmt(c.hi) << "] | "
        << (c.identifiable ? "determined" : "**not determined by these data**") << " | " << fmt(c.target) << " ± "
-       << fmt(c.target_std_error, 2) << " | " << fmt(c.slope, 3) << " | " << c.requests << " | " << c.note << " |\n";
+       << fmt(c.target_std_error, 2) << " | " << fmt(c.slope, 3) << " | " << c.replicates << " (" << c.design << ") | "
+       << c.requests << " | " << c.note << " |\n";
   }
   md << "\nResulting table: ";
   for (const auto& [pair, mu] : r.coefficients) md << pair << " " << fmt(mu) << "; ";

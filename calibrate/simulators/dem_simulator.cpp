@@ -6,6 +6,7 @@
 #include <mutex>
 #include <thread>
 
+#include "calibrate/data/protocol.h"
 #include "calibrate/effects/effect.h"
 #include "calibrate/io/result_files.h"
 #include "calibrate/io/simulate_job.h"
@@ -118,7 +119,6 @@ io::SimulateJob experiment_job(const json& raw, const Experiment& e, const DemSe
   }
   def.world.lever_arm = io::parse_lever_arm(st.lever_arm, "dem.lever_arm");
   def.container_material = def.plate_material = wm;
-  def.lift_speed = containers.value("lift_speed_mm_s", 20.0) * kMm;
   if (cont.contains("inner_diameter_mm")) {
     job.scenario = "cylinder_lift";
     def.container = dem::ContainerKind::kCylinder;
@@ -131,6 +131,7 @@ io::SimulateJob experiment_job(const json& raw, const Experiment& e, const DemSe
     def.box_size = dem::Vec3(number_at(cont, "length_mm", f) * kMm, number_at(cont, "width_mm", f) * kMm,
                              number_at(cont, "height_mm", f) * kMm);
   }
+  apply_protocol(read_protocol(containers, e.container), def);
   def.world.rayleigh_fraction = st.rayleigh_fraction;
   job.stiffness_scale = st.stiffness_scale;
   def.max_time_s = st.max_s;
@@ -146,6 +147,7 @@ Observation observation_from_result(const json& r) {
   o.angle = r.value("angle_deg", 0.0);
   o.angle_x = r["angle_x_deg"].is_number() ? r["angle_x_deg"].get<double>() : o.angle;
   o.angle_y = r["angle_y_deg"].is_number() ? r["angle_y_deg"].get<double>() : o.angle;
+  o.angle_xy = r["angle_xy_deg"].is_number() ? r["angle_xy_deg"].get<double>() : o.angle;
   o.pile_height = r.value("pile_height_mm", 0.0);
   o.pile_diameter = r.value("pile_diameter_mm", 0.0);
   o.settled = r.value("settled", false);
@@ -157,9 +159,10 @@ Observation observation_of(const dem::ReposeTestResult& r) {
   o.ok = true;
   const dem::ReposeMeasurement& m = r.measurement;
   if (r.box) {  // the slope left in the box, seen along y (io::repose_result_json)
-    o.angle = o.angle_x = o.angle_y = r.box_slope.angle * dem::kDegPerRad;
+    o.angle = o.angle_xy = o.angle_x = o.angle_y = r.box_slope.angle * dem::kDegPerRad;
   } else {
     o.angle = m.angle * dem::kDegPerRad;
+    o.angle_xy = m.angle_xy * dem::kDegPerRad;
     o.angle_x = m.angle_x * dem::kDegPerRad;
     o.angle_y = m.angle_y * dem::kDegPerRad;
   }
@@ -177,6 +180,16 @@ DemSimulator::DemSimulator(const MeasuredDataSet& data, DemSettings settings, Ev
   io::model_index_or_throw(dem::Kind::kRolling, settings_.rolling_model, "dem.rolling_model");
   for (const Experiment& e : data_.experiments) base_.emplace(e.id, experiment_job(data_.raw, e, settings_));
   effects_ = effects_for(data_.raw, settings_.rolling_model);
+}
+
+json DemSimulator::protocols() const {
+  json out = json::object();
+  const json containers = data_.raw.value("containers", json::object());
+  for (const Experiment& e : data_.experiments) {
+    if (out.contains(e.container)) continue;
+    out[e.container] = describe_protocol(read_protocol(containers, e.container), base_.at(e.id).def);
+  }
+  return out;
 }
 
 io::SimulateJob DemSimulator::job_for(const EvalRequest& r) const {

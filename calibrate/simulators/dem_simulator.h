@@ -62,6 +62,8 @@ class DemSimulator : public Simulator {
   /// The cache key's text of a request: the canonical document of its job.
   std::string key_text(const EvalRequest& r) const;
   const DemSettings& settings() const { return settings_; }
+  /// The protocol each container's experiments follow (calib::describe_protocol), by container.
+  nlohmann::json protocols() const;
 
  private:
   Observation run_one(const EvalRequest& r);

@@ -64,6 +64,7 @@ void validate(const PileSpheres& pile, const ReposeSettings& st) {
           "footprint_height must be >= 0");
   require(st.base_fraction > 0.0 && st.base_fraction <= 1.0, "base_fraction must be in (0, 1]");
   require(st.max_samples > 0, "max_samples must be positive");
+  require(st.azimuths >= 2 && st.azimuths <= 360, "azimuths must be in [2, 360]");
 }
 
 struct BodyStats {
@@ -138,11 +139,11 @@ struct Contribution {
 
 }  // namespace
 
-Silhouette silhouette(const PileSpheres& pile, int view_axis, double centre_u, double plate_z,
-                      double bin_width, long max_samples) {
-  if (view_axis != 0 && view_axis != 1) {
-    throw std::invalid_argument("silhouette: view_axis must be 0 (along x) or 1 (along y)");
-  }
+namespace {
+
+/// Outline over the profile coordinate u = ux*x + uy*y (a unit horizontal direction).
+Silhouette outline(const PileSpheres& pile, double ux, double uy, double centre_u, double plate_z,
+                   double bin_width, long max_samples) {
   if (!(bin_width > 0.0) || !std::isfinite(bin_width)) {
     throw std::invalid_argument("silhouette: bin_width must be finite and positive");
   }
@@ -152,12 +153,13 @@ Silhouette silhouette(const PileSpheres& pile, int view_axis, double centre_u, d
   Silhouette view;
   const std::size_t n = pile.center.size();
   if (n == 0) return view;
-  const int u_index = view_axis == 0 ? 1 : 0;  // looking along x the profile runs over y
+  // With (ux, uy) = (0, 1) or (1, 0), u is y or x exactly (0 * x adds a signed zero).
+  auto u_of = [ux, uy](const Vec3& c) { return ux * c.x() + uy * c.y(); };
 
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
   for (std::size_t i = 0; i < n; ++i) {
-    const double sc = pile.center[i][u_index] - centre_u;
+    const double sc = u_of(pile.center[i]) - centre_u;
     lo = std::min(lo, sc - pile.radius[i]);
     hi = std::max(hi, sc + pile.radius[i]);
   }
@@ -183,7 +185,7 @@ Silhouette silhouette(const PileSpheres& pile, int view_axis, double centre_u, d
 
   for (std::size_t j = 0; j < n; ++j) {
     const double r = pile.radius[j];
-    const double sc = pile.center[j][u_index] - centre_u;
+    const double sc = u_of(pile.center[j]) - centre_u;
     const double top = pile.center[j].z() - plate_z;
     const long a = std::max<long>(static_cast<long>(std::ceil((sc - r) / bin_width)) - k_min, 0);
     const long b =
@@ -198,6 +200,24 @@ Silhouette silhouette(const PileSpheres& pile, int view_axis, double centre_u, d
   }
   view.height = *std::max_element(view.h.begin(), view.h.end());
   return view;
+}
+
+}  // namespace
+
+Silhouette silhouette(const PileSpheres& pile, int view_axis, double centre_u, double plate_z,
+                      double bin_width, long max_samples) {
+  if (view_axis != 0 && view_axis != 1) {
+    throw std::invalid_argument("silhouette: view_axis must be 0 (along x) or 1 (along y)");
+  }
+  // Looking along x the profile runs over y; looking along y, over x.
+  return view_axis == 0 ? outline(pile, 0.0, 1.0, centre_u, plate_z, bin_width, max_samples)
+                        : outline(pile, 1.0, 0.0, centre_u, plate_z, bin_width, max_samples);
+}
+
+Silhouette silhouette_at(const PileSpheres& pile, double phi, double centre_u, double plate_z,
+                         double bin_width, long max_samples) {
+  if (!std::isfinite(phi)) throw std::invalid_argument("silhouette_at: phi must be finite");
+  return outline(pile, -std::sin(phi), std::cos(phi), centre_u, plate_z, bin_width, max_samples);
 }
 
 FlankFit fit_flank(const std::vector<double>& s, const std::vector<double>& h, Flank side,
@@ -305,14 +325,15 @@ ReposeMeasurement measure_repose(const PileSpheres& pile, const ReposeSettings& 
   out.fit_stderr_inflation = std::sqrt(std::max(1.0, d / st.bin_width));
 
   std::vector<Contribution> parts;
-  auto finish_view = [&](Silhouette& view) {
+  // Fits both flanks of a view; its contributions to angle_stderr go to `sink` when given.
+  auto finish_view = [&](Silhouette& view, std::vector<Contribution>* sink) {
     view.left = fit_flank(view.s, view.h, Flank::kLeft, st.cap_drop, st.toe_height);
     view.right = fit_flank(view.s, view.h, Flank::kRight, st.cap_drop, st.toe_height);
     view.n_ok = (view.left.ok ? 1 : 0) + (view.right.ok ? 1 : 0);
     view.fallback = view.n_ok == 0;
     if (view.fallback) {
       view.angle = out.cone_angle;
-      parts.push_back({out.cone_angle, 0.5, out.cone_angle_stderr});
+      if (sink) sink->push_back({out.cone_angle, 0.5, out.cone_angle_stderr});
       return;
     }
     const double w = 0.5 / view.n_ok;
@@ -320,18 +341,43 @@ ReposeMeasurement measure_repose(const PileSpheres& pile, const ReposeSettings& 
     for (const FlankFit* f : {&view.left, &view.right}) {
       if (!f->ok) continue;
       sum += f->angle;
-      parts.push_back({f->angle, w, out.fit_stderr_inflation * f->angle_stderr});
+      if (sink) sink->push_back({f->angle, w, out.fit_stderr_inflation * f->angle_stderr});
     }
     view.angle = sum / view.n_ok;
   };
 
   out.along_x = silhouette(pile, 0, out.centre.y(), st.plate_z, st.bin_width, st.max_samples);
   out.along_y = silhouette(pile, 1, out.centre.x(), st.plate_z, st.bin_width, st.max_samples);
-  finish_view(out.along_x);
-  finish_view(out.along_y);
+  finish_view(out.along_x, &parts);
+  finish_view(out.along_y, &parts);
   out.angle_x = out.along_x.angle;
   out.angle_y = out.along_y.angle;
-  out.angle = 0.5 * (out.angle_x + out.angle_y);
+  out.angle_xy = 0.5 * (out.angle_x + out.angle_y);
+  // The N views: view 0 is the x view and, for even N, view N/2 the y view (its mirror image
+  // has the same mean flank angle); the others are measured here with the same windows.
+  const int n_views = st.azimuths;
+  out.view_angles.resize(static_cast<std::size_t>(n_views));
+  for (int k = 0; k < n_views; ++k) {
+    double a = 0.0;
+    if (k == 0) {
+      a = out.angle_x;
+    } else if (2 * k == n_views) {
+      a = out.angle_y;
+    } else {
+      const double phi = kPi * static_cast<double>(k) / static_cast<double>(n_views);
+      const double cu = -std::sin(phi) * out.centre.x() + std::cos(phi) * out.centre.y();
+      Silhouette v = outline(pile, -std::sin(phi), std::cos(phi), cu, st.plate_z, st.bin_width, st.max_samples);
+      finish_view(v, nullptr);
+      a = v.angle;
+    }
+    out.view_angles[static_cast<std::size_t>(k)] = a;
+  }
+  double sum_views = 0.0;
+  for (double a : out.view_angles) sum_views += a;
+  out.angle = sum_views / n_views;
+  double ss = 0.0;
+  for (double a : out.view_angles) ss += (a - out.angle) * (a - out.angle);
+  out.view_angles_std = std::sqrt(ss / (n_views - 1));
   out.n_flanks_ok = out.along_x.n_ok + out.along_y.n_ok;
   out.fallback = out.along_x.fallback || out.along_y.fallback;
 
@@ -339,7 +385,7 @@ ReposeMeasurement measure_repose(const PileSpheres& pile, const ReposeSettings& 
   double var_spread = 0.0;
   for (const Contribution& c : parts) {
     var_fit += c.weight * c.weight * c.sigma * c.sigma;
-    var_spread += c.weight * c.weight * (c.angle - out.angle) * (c.angle - out.angle);
+    var_spread += c.weight * c.weight * (c.angle - out.angle_xy) * (c.angle - out.angle_xy);
   }
   const auto m = static_cast<double>(parts.size());
   var_spread = parts.size() >= 2 ? var_spread * m / (m - 1.0) : 0.0;

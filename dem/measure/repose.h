@@ -4,7 +4,10 @@
 // fits a straight line to each of the four flanks of the two outlines. This module does the same
 // on the final DEM state: it projects the spheres orthographically along x and along y, samples
 // the upper outline, fits each flank between a cap cut and a toe cut, and combines the four flank
-// angles. docs/measurement.md defines every quantity precisely.
+// angles (angle_xy, the lab's reading of one pile). The simulated estimate of the lab's expected
+// angle is the mean over N views at azimuths k*180/N degrees (angle): a pile's flank varies
+// around it, and two views sample that variation only twice. docs/measurement.md defines every
+// quantity precisely.
 #pragma once
 
 #include <vector>
@@ -29,6 +32,7 @@ struct ReposeSettings {
   double base_fraction = 0.98;    ///< fraction of footprint sphere extents inside the base diameter (unit: dimensionless)
   double footprint_height = 0.0;  ///< spheres whose bottom is within this of the plate form the footprint (unit: m); 0 = 0.5*d_mean
   long max_samples = 20'000'000;  ///< refuse (std::length_error) a silhouette needing more samples than this
+  int azimuths = 16;              ///< views over half a turn for `angle`, at k*pi/azimuths; >= 2 (2 = the x and y views)
 };
 
 /// Least-squares line through the outline samples of one flank.
@@ -61,8 +65,11 @@ struct ReposeMeasurement {
   Silhouette along_y;         ///< seen looking along +y: the profile runs over x
   double angle_x = 0;         ///< along_x.angle (unit: rad)
   double angle_y = 0;         ///< along_y.angle (unit: rad)
-  double angle = 0;           ///< mean of angle_x and angle_y (unit: rad)
-  double angle_stderr = 0;    ///< fit and flank-spread errors combined (unit: rad), docs/measurement.md
+  double angle_xy = 0;        ///< mean of angle_x and angle_y: what the lab reads from one pile (unit: rad)
+  double angle = 0;           ///< mean of the view angles over `used.azimuths` azimuths (unit: rad)
+  std::vector<double> view_angles;  ///< angle of the view at azimuth k*pi/azimuths, k = 0.. (unit: rad); [0] = angle_x
+  double view_angles_std = 0; ///< sample std of view_angles (unit: rad)
+  double angle_stderr = 0;    ///< error of angle_xy from the fits and the four flanks' spread (unit: rad), docs/measurement.md
   int n_flanks_ok = 0;        ///< ok flank fits out of four
   bool fallback = false;      ///< true when either view fell back to the cone angle
   double height = 0;          ///< pile height above plate = highest sphere top (unit: m)
@@ -89,6 +96,12 @@ ReposeMeasurement measure_repose(const PileSpheres& pile, const ReposeSettings& 
 /// last samples lie outside every sphere and are 0. Flank fits are left empty.
 Silhouette silhouette(const PileSpheres& pile, int view_axis, double centre_u, double plate_z,
                       double bin_width, long max_samples = 20'000'000);
+
+/// The same outline seen looking along the horizontal direction (cos phi, sin phi): the profile
+/// coordinate is u = -x sin(phi) + y cos(phi), s = u - centre_u. phi = 0 is the view along x;
+/// phi = pi/2 sees the view along y mirrored (s -> -s).
+Silhouette silhouette_at(const PileSpheres& pile, double phi, double centre_u, double plate_z,
+                         double bin_width, long max_samples = 20'000'000);
 
 enum class Flank { kLeft, kRight };
 

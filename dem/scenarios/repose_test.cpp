@@ -279,7 +279,9 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
         world.wall(lift_k).velocity = Vec3(0, 0, def.lift_speed);
       }
     } else if (phase == 1) {
-      if (world.wall(lift_k).displacement.z() > highest_top() + d_max) {
+      const double rim = world.wall(lift_k).displacement.z();
+      const bool cleared = def.lift_end_height > 0 ? rim >= def.lift_end_height : rim > highest_top() + d_max;
+      if (cleared) {
         phase = 2;
         res.lift_end_s = t;
         world.wall(lift_k).velocity = Vec3::Zero();
@@ -297,7 +299,9 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
       next_progress = elapsed() + 1.0;
       progress({t, def.max_time_s, phase, world.steps(), elapsed()});
     }
-    if (phase == 2 && rest_since >= 0 && t - rest_since >= def.rest_window_s) {
+    const bool rested = def.rest_time_s > 0 ? t - res.lift_end_s >= def.rest_time_s
+                                            : rest_since >= 0 && t - rest_since >= def.rest_window_s;
+    if (phase == 2 && rested) {
       res.settled = true;
       break;
     }
@@ -321,6 +325,7 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
   }
   ReposeSettings rs;
   rs.plate_z = plate_z();
+  rs.azimuths = def.measure_azimuths;
   res.measurement = measure_repose(res.pile, rs);
   if (def.container == ContainerKind::kBox) {
     res.box = true;

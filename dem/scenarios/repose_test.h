@@ -9,7 +9,10 @@
 // (after at least `settle_min_s`) or at `settle_max_s`. The tube is then lifted at `lift_speed`
 // until its bottom rim is one particle diameter above the highest seed, and parked. The pile is
 // at rest when every body has stayed slower than `rest_speed` for `rest_window_s` after the
-// tube has cleared; a run that reaches `max_time_s` first reports settled = false.
+// tube has cleared; a run that reaches `max_time_s` first reports settled = false. A lab's
+// protocol can fix instead the height the tube's rim (the baffle's edge) ends at
+// (`lift_end_height`) and the time it waits after the lift before measuring (`rest_time_s`).
+// The pile is measured from `measure_azimuths` views (dem/measure/repose.h).
 #pragma once
 
 #include <cstdint>
@@ -49,6 +52,9 @@ struct ReposeTestDef {
   double settle_speed = 0.02;          ///< (unit: m/s)
   double rest_speed = 0.005;           ///< (unit: m/s)
   double rest_window_s = 0.1;          ///< (unit: s)
+  double lift_end_height = 0;          ///< rim height above the plate that ends the lift; 0 = one particle diameter above the highest seed (unit: m)
+  double rest_time_s = 0;              ///< fixed wait after the lift before measuring; 0 = until at rest (rest_speed for rest_window_s) (unit: s)
+  int measure_azimuths = 16;           ///< views averaged into the pile's angle (dem::ReposeSettings::azimuths)
   double max_time_s = 10.0;            ///< (unit: s)
   double sample_interval_s = 0.01;     ///< time-series cadence (unit: s)
   std::uint64_t seed = 1;

@@ -49,6 +49,7 @@ int run_verify(const VerifyOptions& o);
 struct MeasureOptions {
   std::string dump_path;
   double plate_z_mm = 0;
+  int azimuths = 16;
 };
 int run_measure(const MeasureOptions& o);
 

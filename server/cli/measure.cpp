@@ -1,5 +1,6 @@
 // demcal measure DUMP: the angle-of-repose measurement of a pile written by another engine.
 #include <iostream>
+#include <stdexcept>
 
 #include "calibrate/io/lammps_dump.h"
 #include "dem/errors.h"
@@ -18,7 +19,14 @@ int run_measure(const MeasureOptions& o) {
   }
   dem::ReposeSettings rs;
   rs.plate_z = o.plate_z_mm * 1e-3;
-  const dem::ReposeMeasurement m = dem::measure_repose(pile, rs);
+  rs.azimuths = o.azimuths;
+  dem::ReposeMeasurement m;
+  try {
+    m = dem::measure_repose(pile, rs);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
   nlohmann::json j = io::measurement_json(m);
   j["n_sub_spheres"] = pile.center.size();
   j["source"] = o.dump_path;

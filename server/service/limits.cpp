@@ -185,9 +185,11 @@ void check_job(const json& doc, const jobs::PreparedJob& job, const ServiceLimit
   }
   if (job.kind == "calibrate") {
     const io::CalibrateJob& cj = job.calibrate;
-    check_sweep(cj.settings.sweep.size(), cj.settings.replicates, "solver.sweep", l);
+    // A sequential design may run up to max_replicates packings per sweep value.
+    const int reps = cj.settings.interval_tolerance > 0 ? cj.settings.max_replicates : cj.settings.replicates;
+    check_sweep(cj.settings.sweep.size(), reps, "solver.sweep", l);
     for (const auto& [pair, list] : cj.settings.sweeps) {
-      check_sweep(list.size(), cj.settings.replicates, "solver.sweeps." + pair, l);
+      check_sweep(list.size(), reps, "solver.sweeps." + pair, l);
     }
     if (cj.simulator == "dem") {
       check_dem_settings(cj.dem, l);

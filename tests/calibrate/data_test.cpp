@@ -4,6 +4,8 @@
 #include <fstream>
 
 #include "calibrate/data/measured.h"
+#include "calibrate/data/protocol.h"
+#include "dem/scenarios/repose_test.h"
 #include "dem/errors.h"
 
 namespace demcal::calib {
@@ -67,6 +69,55 @@ TEST(MeasuredData, MalformedInputNamesTheField) {
   d = paper();
   d["measured"] = json::array();
   EXPECT_EQ(field_of(d), "measured");
+}
+
+// The protocol a data set states is what the scenario follows, in SI, field by field; what it
+// leaves out keeps the scenario's default, and the description says which is which.
+TEST(MeasuredData, ProtocolFieldsSetTheScenario) {
+  json d = paper();
+  d["containers"]["aluminum_cylinder"]["protocol"] = {
+      {"settle_s", 0.8}, {"lift_speed_mm_s", 35}, {"lift_end_mm", 120}, {"rest_s", 2.5}};
+  parse_measured_data(d, "test");
+  const Protocol p = read_protocol(d["containers"], "aluminum_cylinder");
+  dem::ReposeTestDef def;
+  const dem::ReposeTestDef defaults = def;
+  apply_protocol(p, def);
+  EXPECT_EQ(def.settle_min_s, 0.8);
+  EXPECT_EQ(def.settle_max_s, 0.8);
+  EXPECT_DOUBLE_EQ(def.lift_speed, 0.035);
+  EXPECT_DOUBLE_EQ(def.lift_end_height, 0.120);
+  EXPECT_EQ(def.rest_time_s, 2.5);
+  EXPECT_EQ(def.rest_speed, defaults.rest_speed);
+  const json described = describe_protocol(p, def);
+  EXPECT_EQ(described["lift_end"]["source"], "data set");
+  EXPECT_EQ(described["rest"]["rule"], "fixed wait");
+
+  // The paper's file states the lift speed and "at rest", not the thresholds or the end height.
+  const json paper_doc = paper();
+  const Protocol q = read_protocol(paper_doc["containers"], "aluminum_cylinder");
+  dem::ReposeTestDef def2;
+  apply_protocol(q, def2);
+  const json e = describe_protocol(q, def2);
+  EXPECT_EQ(e["lift_speed_mm_s"]["source"], "data set");
+  EXPECT_DOUBLE_EQ(e["lift_speed_mm_s"]["value"].get<double>(), 20.0);
+  EXPECT_EQ(e["rest"]["source"], "data set");
+  EXPECT_EQ(e["rest"]["thresholds"], "default");
+  EXPECT_EQ(e["lift_end"]["source"], "default");
+  EXPECT_EQ(e["settle"]["source"], "default");
+  EXPECT_EQ(def2.lift_end_height, 0.0);
+  EXPECT_NE(protocol_line(e).find("[default]"), std::string::npos);
+}
+
+TEST(MeasuredData, BadProtocolNamesTheField) {
+  json d = paper();
+  d["containers"]["aluminum_cylinder"]["protocol"] = {{"lift_speed_mm_s", -1}};
+  EXPECT_EQ(field_of(d), "containers.aluminum_cylinder.protocol.lift_speed_mm_s");
+  d["containers"]["aluminum_cylinder"]["protocol"] = {{"rest_s", 1}, {"rest_until", json::object()}};
+  EXPECT_EQ(field_of(d), "containers.aluminum_cylinder.protocol.rest_until");
+  d["containers"]["aluminum_cylinder"]["protocol"] = {{"lift_sped_mm_s", 20}};
+  EXPECT_EQ(field_of(d).rfind("containers.aluminum_cylinder.protocol", 0), 0u) << field_of(d);
+  d["containers"]["aluminum_cylinder"]["protocol"] = {{"rest_until", {{"speed_mm_s", "slow"}}}};
+  EXPECT_EQ(field_of(d), "containers.aluminum_cylinder.protocol.rest_until.speed_mm_s");
 }
 
 }  // namespace

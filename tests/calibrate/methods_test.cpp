@@ -172,6 +172,59 @@ TEST(Methods, NoiseFreeLinearResponsesGiveExactRoots) {
   for (const std::string p : {"HT-HT", "SC-SC", "S-S", "SC-S", "HT-SC"}) EXPECT_NEAR(step(r, p).value, kTruth.at(p), 1e-9) << p;
 }
 
+// Replicates until determined. The interval of a self pair is about
+// 2 z sqrt(se² + σ²/R + var_fit) / slope wide: its floor, R → ∞, is 2 z se / slope, the measured
+// mean's own error. With a tolerance above the floor the design must add packings until the
+// interval is narrower than the tolerance; below the floor it must stop at once and say why;
+// with the measured value beyond what the bounds reach it must say that, not add runs forever.
+TEST(Methods, ReplicatesUntilDetermined) {
+  AnalyticSimulator sim(responses());
+  const MeasuredDataSet d = data_for(sim);
+  CalibrationSettings s;
+  s.replicates = 2;
+  s.max_replicates = 64;
+  const double se = kMeasStd / std::sqrt(6.0);
+  const double z = 1.959963984540054;
+  const double floor_ht = 2 * z * se / 80;  // HT-HT: slope 80 deg per unit
+  s.interval_tolerance = 1.6 * floor_ht;    // reachable: the R → ∞ width is 2 z sqrt(se² + σ²/64)/80 < this
+  ASSERT_LT(2 * z * std::sqrt(se * se + kNoise * kNoise / 64) / 80, s.interval_tolerance);
+  std::vector<CalibrationProgress> seen;
+  const CalibrationResult r = run_calibration(s, d, sim, [&](const CalibrationProgress& p) { seen.push_back(p); });
+  for (const std::string pair : {"HT-HT", "SC-SC", "S-S"}) {
+    const CoefficientResult& c = step(r, pair);
+    EXPECT_EQ(c.design, "determined") << pair << ": " << c.note;
+    EXPECT_LE(c.hi - c.lo, s.interval_tolerance) << pair;
+    EXPECT_TRUE(c.identifiable) << pair;
+    const double aim = conditional_root(sim, c, r.coefficients);
+    EXPECT_LE(c.lo, aim) << pair;
+    EXPECT_GE(c.hi, aim) << pair;
+    for (const SweepPoint& p : c.sweep) EXPECT_EQ(static_cast<int>(p.values.size()), c.replicates) << pair;
+    EXPECT_EQ(c.requests, 4 * c.replicates + c.replicates) << pair << ": sweep and confirming run at the final count";
+  }
+  // Two packings do not get HT-HT there (2 z sqrt(se² + σ²/2)/80 > the tolerance): it took more.
+  ASSERT_GT(2 * z * std::sqrt(se * se + kNoise * kNoise / 2) / 80, s.interval_tolerance);
+  EXPECT_GT(step(r, "HT-HT").replicates, 2);
+  EXPECT_EQ(seen.back().planned, r.requests);  // the added runs are planned before they run
+
+  // Below the floor: no number of packings helps, and none is added.
+  CalibrationSettings tight = s;
+  tight.interval_tolerance = 0.6 * floor_ht;
+  AnalyticSimulator sim2(responses());
+  const CoefficientResult ht = step(run_calibration(tight, data_for(sim2), sim2), "HT-HT");
+  EXPECT_EQ(ht.design, "measurement-limited") << ht.note;
+  EXPECT_EQ(ht.replicates, 2);
+  EXPECT_NE(ht.note.find("measurement-limited"), std::string::npos);
+
+  // Out of reach: HT-Al measured at the response of mu = 0.5, far beyond the bounds' 0.18.
+  ParamValues far = kTruth;
+  far["HT-HT"] = 0.5;
+  AnalyticSimulator sim3(responses());
+  const CoefficientResult out = step(run_calibration(s, data_for(sim3, far), sim3), "HT-HT");
+  EXPECT_EQ(out.design, "out of reach") << out.note;
+  EXPECT_FALSE(out.identifiable);
+  EXPECT_EQ(out.replicates, 2);
+}
+
 TEST(Methods, DetailedWithNloptFindsTheRoots) {
   AnalyticSimulator sim(responses());
   CalibrationSettings s;

@@ -153,7 +153,7 @@ void check_cone(double slope_deg) {
         std::max(slope_error_bound(v->left, w, delta), slope_error_bound(v->right, w, delta));
     EXPECT_NEAR(v->angle, c.slope, tol_view);
   }
-  EXPECT_NEAR(m.angle, 0.5 * (m.angle_x + m.angle_y), 1e-15);
+  EXPECT_NEAR(m.angle_xy, 0.5 * (m.angle_x + m.angle_y), 1e-15);
   EXPECT_GT(m.angle_stderr, 0.0);
   std::printf("slope %.1f deg: N=%zu angle_x %.3f angle_y %.3f stderr %.3f deg, H/r %.2f, "
               "D/(2(R1+r)) %.4f, bound %.2f deg\n",
@@ -187,7 +187,8 @@ TEST(Repose, FlatLayerFallsBackToConeAngle) {
   }
   EXPECT_EQ(m.angle_x, m.cone_angle);
   EXPECT_EQ(m.angle_y, m.cone_angle);
-  EXPECT_EQ(m.angle, m.cone_angle);
+  EXPECT_EQ(m.angle_xy, m.cone_angle);
+  EXPECT_DOUBLE_EQ(m.angle, m.cone_angle);  // the mean of 16 equal values, to rounding
   EXPECT_NEAR(m.cone_angle, std::atan2(2.0 * m.height, m.base_diameter), 1e-15);
   // The layer's disc has radius 20 r, so D >= 2 (sqrt(0.98) (20 r - a/sqrt3) - a/sqrt3 + r).
   const double a = 2.0 * c.r;
@@ -252,6 +253,118 @@ TEST(Repose, QuarterTurnSwapsViews) {
   EXPECT_NEAR(q.along_y.left.slope, -m.along_x.right.slope, eps);
   EXPECT_NEAR(q.along_y.right.slope, -m.along_x.left.slope, eps);
   EXPECT_EQ(q.along_y.left.n_points, m.along_x.right.n_points);
+}
+
+/// A conical shell: one sphere of radius r at the apex and rings of spheres whose centres lie on
+/// the line z = apex - tan(alpha) * rho, spaced `slant_step` along it, each ring with
+/// ceil(2 pi rho / arc_step) spheres (the ring's start angle turned by the golden angle from
+/// ring to ring), down to the lowest ring with its centre at least r above the plate. The
+/// outline seen from any azimuth lies under the line h = apex - t |s| + r sqrt(1 + t^2) (every
+/// circle's centre is on or under the cone line) and, in the flank window, above it by at most
+/// (r - sqrt(r^2 - slant_step^2 / 4)) sqrt(1 + t^2) (the dip between neighbouring rings' circles) plus
+/// t * rho (1 - cos(pi / n)) (the ring's sphere nearest the line of sight is at most half a
+/// spacing off it), taking the worst ring that reaches the window (rho >= r).
+struct ConicalShell {
+  PileSpheres pile;
+  double band = 0;  ///< the band's width below the offset line (unit: m)
+};
+
+ConicalShell make_shell(double r, double alpha, double apex, double slant_step, double arc_step) {
+  ConicalShell c;
+  const double t = std::tan(alpha);
+  c.pile.center.emplace_back(0.0, 0.0, apex);
+  c.pile.radius.push_back(r);
+  double ring_deficit = 0.0;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int l = 1;; ++l) {
+    const double rho = l * slant_step * std::cos(alpha);
+    const double z = apex - t * rho;
+    if (z < r) break;
+    const int n = static_cast<int>(std::ceil(2.0 * kPi * rho / arc_step));
+    for (int k = 0; k < n; ++k) {
+      const double th = l * golden + 2.0 * kPi * k / n;
+      c.pile.center.emplace_back(rho * std::cos(th), rho * std::sin(th), z);
+      c.pile.radius.push_back(r);
+    }
+    if (rho >= r) ring_deficit = std::max(ring_deficit, t * rho * (1.0 - std::cos(kPi / n)));
+  }
+  // The dip is r - sqrt(r^2 - step^2/4) perpendicular to the line, sqrt(1 + t^2) times that vertically.
+  c.band = (r - std::sqrt(r * r - 0.25 * slant_step * slant_step)) * std::sqrt(1.0 + t * t) + ring_deficit;
+  return c;
+}
+
+// Every one of the N views of an axisymmetric cone sees its flank angle, within the bound that
+// the outline band gives each fit, and the N-view angle is their mean; view 0 is the x view,
+// view N/2 the y view, and two views make the two-view angle exactly.
+TEST(Repose, EveryAzimuthSeesTheConeAngle) {
+  const double r = 1e-3;
+  const double alpha = 30.0 / kDegPerRad;
+  const double t = std::tan(alpha);
+  const double apex = 0.06;
+  const ConicalShell c = make_shell(r, alpha, apex, 0.5 * r, 0.25 * r);
+  ReposeSettings st;
+  st.azimuths = 16;
+  const ReposeMeasurement m = measure_repose(c.pile, st);
+  ASSERT_EQ(m.view_angles.size(), 16u);
+  EXPECT_EQ(m.view_angles[0], m.angle_x);
+  EXPECT_EQ(m.view_angles[8], m.angle_y);
+  const double w = m.used.bin_width;
+  const double offset = r * std::sqrt(1.0 + t * t);
+  double worst = 0.0;
+  double sum = 0.0;
+  for (int k = 0; k < 16; ++k) {
+    const double phi = kPi * k / 16.0;
+    // s is measured from the median centre, a little off the axis; the ideal line is about the axis.
+    const double cu = -std::sin(phi) * m.centre.x() + std::cos(phi) * m.centre.y();
+    Silhouette v = silhouette_at(c.pile, phi, cu, 0.0, w);
+    v.left = fit_flank(v.s, v.h, Flank::kLeft, m.used.cap_drop, m.used.toe_height);
+    v.right = fit_flank(v.s, v.h, Flank::kRight, m.used.cap_drop, m.used.toe_height);
+    ASSERT_TRUE(v.left.ok && v.right.ok) << "azimuth " << k;
+    for (const FlankFit* f : {&v.left, &v.right}) {
+      for (std::size_t i = 0; i < v.s.size(); ++i) {
+        if (v.s[i] < f->s_from || v.s[i] > f->s_to) continue;
+        const double ideal = apex - t * std::abs(v.s[i] + cu) + offset;
+        EXPECT_LE(v.h[i], ideal + 1e-12) << "azimuth " << k << " s " << v.s[i];
+        EXPECT_GE(v.h[i], ideal - c.band - 1e-12) << "azimuth " << k << " s " << v.s[i];
+      }
+      const double tol = slope_error_bound(*f, w, c.band);
+      EXPECT_NEAR(f->angle, alpha, tol) << "azimuth " << k;
+      worst = std::max(worst, tol);
+    }
+    EXPECT_NEAR(m.view_angles[static_cast<std::size_t>(k)], 0.5 * (v.left.angle + v.right.angle), 1e-15);
+    sum += m.view_angles[static_cast<std::size_t>(k)];
+  }
+  EXPECT_NEAR(m.angle, sum / 16.0, 1e-15);
+  EXPECT_NEAR(m.angle, alpha, worst);
+  EXPECT_LT(worst, 0.5 / kDegPerRad);  // the bound itself is tight enough to mean something
+
+  st.azimuths = 2;
+  const ReposeMeasurement two = measure_repose(c.pile, st);
+  EXPECT_EQ(two.angle, two.angle_xy);
+  EXPECT_EQ(two.angle_xy, m.angle_xy);
+  EXPECT_NEAR(m.angle_xy, 0.5 * (m.angle_x + m.angle_y), 1e-15);
+}
+
+// A cone stretched along y is steeper seen along x than along y; the N views sample the slope
+// at every azimuth, so their mean lies strictly between the two extreme views and the views
+// vary monotonically from the x view (k = 0) to the y view (k = N/2).
+TEST(Repose, StretchedConeViewsVaryWithAzimuth) {
+  LatticeCone c;
+  c.r = 1e-3;
+  c.slope = 25.0 / kDegPerRad;
+  c.apex = 60.0 * c.r;
+  c.stretch_y = 1.3;
+  const PileSpheres pile = make_cone(c);
+  ReposeSettings st;
+  st.azimuths = 8;
+  const ReposeMeasurement m = measure_repose(pile, st);
+  ASSERT_EQ(m.view_angles.size(), 8u);
+  EXPECT_GT(m.angle_x - m.angle_y, 3.0 / kDegPerRad);
+  EXPECT_LT(m.angle, m.angle_x);
+  EXPECT_GT(m.angle, m.angle_y);
+  EXPECT_GT(m.view_angles_std, 0.0);
+  for (int k = 0; k < 4; ++k) EXPECT_GT(m.view_angles[k], m.view_angles[k + 1]) << k;
+  for (int k = 4; k < 7; ++k) EXPECT_LT(m.view_angles[k], m.view_angles[k + 1]) << k;
 }
 
 TEST(Repose, MultiSphereBodiesSetMeanDiameter) {
