@@ -28,6 +28,10 @@ struct EvalRequest {
   /// Candidate effects switched on (calibrate/effects): effect name → its parameter value.
   /// Empty for the declared model; only the DEM simulator knows effects.
   std::map<std::string, double> effects;
+  /// What the request varies, for the evaluation records: the pair whose coefficient the method
+  /// moves ("HT-SC"), "all" for the unified method's single coefficient, "" when nothing is
+  /// varied (validation at the final table). Not part of the simulation (nor of its cache key).
+  std::string varied{};
 };
 
 struct Observation {

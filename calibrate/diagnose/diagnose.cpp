@@ -72,6 +72,7 @@ class Engine {
         EvalRequest req;
         req.experiment = id;
         for (const std::string& p : pair_names()) req.params[p] = mu;
+        req.varied = "all";
         req.replicate = r;
         if (!effect.empty()) req.effects[effect] = q;
         batch.push_back(std::move(req));

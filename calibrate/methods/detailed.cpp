@@ -44,7 +44,7 @@ std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const 
   const int R = ctx.settings.replicates;
   std::vector<EvalRequest> batch;
   for (double mu : mus)
-    for (int k = 0; k < R; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, {}});
+    for (int k = 0; k < R; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, {}, pair});
   const std::vector<Observation> obs = ctx.evaluate(batch, phase);
   std::vector<SweepPoint> pts;
   int failed = 0, unsettled = 0;

@@ -69,6 +69,18 @@ Eigen::MatrixXd pinv_symmetric(const Eigen::MatrixXd& F, int* rank) {
   return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
 }
 
+/// The evaluation records' `varied` of a joint request on `e`: every free pair moves at once, so
+/// the record names the free pair that e's own species form (the one it chiefly measures), or
+/// "" where e holds more than two species or its pair is not free.
+std::string own_pair(const Experiment& e, const std::vector<std::string>& free) {
+  const std::set<std::string> s = species_of(e);
+  if (s.empty() || s.size() > 2) return "";
+  const std::string &a = *s.begin(), &b = *s.rbegin();
+  for (const std::string& p : free)
+    if (p == a + "-" + b || p == b + "-" + a) return p;
+  return "";
+}
+
 struct Joint {
   RunContext* ctx;
   std::vector<const Experiment*> exps;
@@ -99,7 +111,7 @@ struct Joint {
     for (std::size_t t = 0; t < thetas.size(); ++t)
       for (std::size_t e = 0; e < exps.size(); ++e)
         if (wanted(t, e))
-          for (int k = 0; k < R; ++k) batch.push_back({exps[e]->id, table(thetas[t]), k, {}});
+          for (int k = 0; k < R; ++k) batch.push_back({exps[e]->id, table(thetas[t]), k, {}, own_pair(*exps[e], pairs)});
     const std::vector<Observation> obs = ctx->evaluate(batch, phase);
     std::vector<std::vector<std::vector<double>>> out(thetas.size(), std::vector<std::vector<double>>(exps.size()));
     std::size_t i = 0;
