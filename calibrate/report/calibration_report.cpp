@@ -13,6 +13,7 @@
 #include "calibrate/io/result_files.h"
 #include "calibrate/report/svg_plot.h"
 #include "calibrate/simulators/dem_simulator.h"
+#include "calibrate/solvers/surrogate.h"
 
 namespace demcal::report {
 
@@ -57,6 +58,7 @@ json calibration_json(const io::CalibrateJob& job, const calib::CalibrationResul
                    {"sweep", job.settings.sweep},
                    {"replicates", job.settings.replicates},
                    {"confidence", job.settings.confidence},
+                   {"z_interval", calib::z_from_confidence(job.settings.confidence)},
                    {"observable", job.settings.observable},
                    {"bounds_default", {job.settings.default_bounds.lo, job.settings.default_bounds.hi}},
                    {"algorithm", job.settings.algorithm},
