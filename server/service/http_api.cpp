@@ -595,7 +595,14 @@ void install_routes(httplib::Server& server, JobStore& store, Runner& runner, co
     }
   });
 
-  if (!options.web_root.empty()) server.set_mount_point("/", options.web_root);
+  // The status page: static files under web_root (cpp-httplib refuses paths that climb out of
+  // it). Its scripts are ES modules, which a browser runs only when served as JavaScript; the
+  // type is named here so that it does not depend on the library version's table.
+  if (!options.web_root.empty()) {
+    server.set_file_extension_and_mimetype_mapping("js", "text/javascript; charset=utf-8");
+    server.set_file_extension_and_mimetype_mapping("css", "text/css; charset=utf-8");
+    server.set_mount_point("/", options.web_root);
+  }
 }
 
 }  // namespace demcal::service
