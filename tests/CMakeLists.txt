@@ -39,6 +39,10 @@ endforeach()
 add_test(NAME browser.status_page COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_page_test.py)
 set_tests_properties(browser.status_page PROPERTIES LABELS browser TIMEOUT 900
                      ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;DEMCAL_SCREENSHOT=${PROJECT_BINARY_DIR}/browser-test.png;OMP_WAIT_POLICY=PASSIVE")
+# The study renderer's data shaping on its hand-written fixture, in node (no browser, no server).
+add_test(NAME browser.study_shape COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/browser/study_shape_test.mjs
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(browser.study_shape PROPERTIES LABELS browser TIMEOUT 60)
 demcal_test(cohesion_test unit dem/cohesion_test.cpp)
 
 # The closing loop on the synthetic sets with a hidden effect (examples/diagnose).

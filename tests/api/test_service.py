@@ -5,9 +5,11 @@ SIGKILL in the middle of a DEM calibration, starts it again on the same file, an
 the evaluation cache that no finished simulation is repeated and that the result is the one an
 uninterrupted run gives.
 """
+import http.client
 import json
 import os
 import sqlite3
+import statistics
 import tempfile
 import time
 import sys
@@ -44,6 +46,34 @@ class ServiceTest(unittest.TestCase):
         for path in ["/health", "/openapi.json", "/jobs", "/jobs/{id}", "/jobs/{id}/events", "/jobs/{id}/cancel",
                      "/jobs/{id}/result", "/jobs/{id}/artifacts", "/jobs/{id}/artifacts/{name}", "/jobs/{id}/evaluations"]:
             self.assertIn(path, spec["paths"])
+
+    def test_the_status_page_modules_are_served_as_javascript_and_nothing_above_them(self):
+        # A browser runs an ES module only when it is served as JavaScript; every module of
+        # web/ must be there (the build copies web/ next to the vendored chart library).
+        web = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "web")
+        modules = sorted(f for f in os.listdir(web) if f.endswith(".js"))
+        self.assertIn("app.js", modules)
+        status, page, headers = self.server.request("GET", "/")
+        self.assertEqual(status, 200)
+        self.assertIn('<script type="module" src="/app.js">', page)
+        for f in modules:
+            status, text, headers = self.server.request("GET", "/" + f)
+            self.assertEqual(status, 200, f)
+            self.assertEqual(headers.get_content_type(), "text/javascript", f)
+            with open(os.path.join(web, f)) as src:
+                self.assertEqual(text, src.read(), f)
+        # The paths are sent as they are (no client-side normalisation): nothing outside the
+        # page's folder is served.
+        for bad in ["/../CMakeLists.txt", "/%2e%2e/CMakeLists.txt", "/vendor/../../CMakeLists.txt", "/..%2fCMakeLists.txt"]:
+            conn = http.client.HTTPConnection("127.0.0.1", self.server.port, timeout=10)
+            try:
+                conn.request("GET", bad)
+                r = conn.getresponse()
+                body = r.read()
+            finally:
+                conn.close()
+            self.assertNotEqual(r.status, 200, bad)
+            self.assertNotIn(b"cmake_minimum_required", body, bad)
 
     def test_bad_input_is_400_naming_the_field_and_nothing_is_stored(self):
         cases = [
@@ -168,6 +198,17 @@ class ResumeTest(unittest.TestCase):
             self.assertEqual(physics(result["coefficients"]), physics(reference["coefficients"]))
             self.assertEqual(result["table"], reference["table"])
             self.assertEqual(result["validation"], reference["validation"])
+            # What the status page reads instead of computing: the z of the interval bands (the
+            # two-sided normal quantile of the confidence level) and what each evaluation varies
+            # (the unified method: "all", one value for every pair; the final table: "").
+            conf = result["settings"]["confidence"]
+            self.assertAlmostEqual(result["settings"]["z_interval"], statistics.NormalDist().inv_cdf(0.5 * (1 + conf)), places=9)
+            self.assertIn("all", {e["varied"] for e in evals})
+            self.assertLessEqual({e["varied"] for e in evals}, {"all", ""})
+            for e in evals:
+                if e["varied"] == "all":
+                    self.assertEqual(len(set(e["params"].values())), 1, e)
+            self.assertEqual(any(e["varied"] == "" for e in evals), bool(result["validation"]))
 
 
 if __name__ == "__main__":
