@@ -322,5 +322,56 @@ TEST(Methods, BadSettingsNameTheirField) {
   EXPECT_EQ(sim.requests(), 0);  // nothing simulated for a bad job
 }
 
+// The analytic simulator, keeping every request it is sent.
+class Recording : public Simulator {
+ public:
+  explicit Recording(AnalyticSimulator& inner) : inner_(inner) {}
+  std::string name() const override { return inner_.name(); }
+  std::vector<Observation> evaluate(const std::vector<EvalRequest>& batch) override {
+    seen.insert(seen.end(), batch.begin(), batch.end());
+    return inner_.evaluate(batch);
+  }
+  int simulations_run() const override { return inner_.simulations_run(); }
+  int requests() const override { return inner_.requests(); }
+  std::vector<EvalRequest> seen;
+
+ private:
+  AnalyticSimulator& inner_;
+};
+
+// The evaluation records say what each request varies (the status page plots by it): the
+// detailed method the pair of the step that runs the experiment, the unified method "all" with
+// one value for every pair, the joint method the pair the experiment's own species form, and
+// the validation at the final table nothing.
+TEST(Methods, EveryRequestNamesWhatItVaries) {
+  AnalyticSimulator analytic(responses());
+  const MeasuredDataSet d = data_for(analytic);
+  for (const std::string method : {"detailed", "unified", "joint"}) {
+    Recording sim(analytic);
+    CalibrationSettings s;
+    s.method = method;
+    s.replicates = 2;
+    const CalibrationResult r = run_calibration(s, d, sim);
+    std::map<std::string, std::string> pair_of;  // experiment → the pair its step fits
+    for (const CoefficientResult& c : r.steps) pair_of[c.experiment] = c.pair;
+    int validation = 0;
+    for (const EvalRequest& q : sim.seen) {
+      if (q.varied.empty()) {
+        EXPECT_EQ(q.params, r.coefficients) << method << " " << q.experiment;  // the final table
+        ++validation;
+      } else if (method == "unified") {
+        EXPECT_EQ(q.varied, "all");
+        for (const auto& [pair, v] : q.params) EXPECT_EQ(v, q.params.begin()->second) << pair;
+      } else if (method == "detailed") {
+        EXPECT_EQ(q.varied, pair_of.at(q.experiment)) << q.experiment;
+      } else {
+        const std::map<std::string, int>& comp = d.experiment(q.experiment).composition;  // one or two species
+        EXPECT_EQ(q.varied, canonical_pair(comp.begin()->first, comp.rbegin()->first)) << q.experiment;
+      }
+    }
+    EXPECT_EQ(validation, static_cast<int>(r.validation.size()) * s.replicates) << method;
+  }
+}
+
 }  // namespace
 }  // namespace demcal::calib
