@@ -48,7 +48,7 @@ std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const 
   const int R = k1 - k0;
   std::vector<EvalRequest> batch;
   for (double mu : mus)
-    for (int k = k0; k < k1; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, {}});
+    for (int k = k0; k < k1; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, {}, pair});
   const std::vector<Observation> obs = ctx.evaluate(batch, phase);
   std::vector<SweepPoint> pts;
   int failed = 0, unsettled = 0;
