@@ -25,8 +25,11 @@ struct EvalRequest {
   std::string experiment;  ///< experiment id in the data set
   ParamValues params;      ///< all six pairs
   int replicate = 0;
-  /// Candidate effects switched on (calibrate/effects): effect name → its parameter value.
-  /// Empty for the declared model; only the DEM simulator knows effects.
+  /// Candidate effects switched on (calibrate/effects): effect name → its parameter value
+  /// (a switch: 1); or a parameter path (io::is_parameter_path:
+  /// interactions.<a>-<b>.<kind>.<parameter>) → its value. Empty for the declared model; the
+  /// DEM simulator applies the registry's effects and sets the paths, the analytic one has
+  /// stand-in responses for effects.
   std::map<std::string, double> effects;
 };
 

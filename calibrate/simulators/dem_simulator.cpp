@@ -195,6 +195,10 @@ io::SimulateJob DemSimulator::job_for(const EvalRequest& r) const {
     }
   }
   for (const auto& [name, value] : r.effects) {
+    if (io::is_parameter_path(name)) {  // a parameter of the contact table, not a registry effect
+      io::set_parameter(job, name, value);
+      continue;
+    }
     const Effect* found = nullptr;
     for (const Effect& eff : effects_) found = eff.name == name ? &eff : found;
     if (!found) throw InputError("effects", "unknown effect '" + name + "'");

@@ -1,11 +1,12 @@
 // The DEM as a calibration simulator. For each experiment of the data set a typed simulate job
 // is built once (the data set's shapes, materials, interactions and container, the profile's
 // numerics); each request copies it, sets its rolling table through the parameter paths
-// (interactions.<a>-<b>.rolling.mu_r), lets its effects change their fields, looks the job up in
-// the evaluation cache by its canonical document, and runs it when absent — in parallel over a
-// pool of worker threads, one single-threaded simulation each (for piles of a few thousand
-// sub-spheres one run per core beats threads inside a run; docs/BENCHMARKS.md). Results come
-// back as structs; JSON is written only for the cache and the run's files.
+// (interactions.<a>-<b>.rolling.mu_r), lets its effects change their fields and sets its
+// other parameter paths, looks the job up in the evaluation cache by its canonical document,
+// and runs it when absent — in parallel over a pool of worker threads, one single-threaded
+// simulation each (for piles of a few thousand sub-spheres one run per core beats threads
+// inside a run; docs/BENCHMARKS.md). Results come back as structs; JSON is written only for the
+// cache and the run's files.
 #pragma once
 
 #include <nlohmann/json.hpp>
