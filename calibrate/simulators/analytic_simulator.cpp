@@ -6,10 +6,11 @@
 // follows the DEM's structure: replicate k's packing offset is one normal draw fixed by the
 // experiment id and k, the same for every parameter value (common random numbers, as with a
 // packing seed), plus an optional jitter that also depends on the parameter values (the part
-// of DEM noise that common seeds do not remove). Draws come from a hash (FNV-1a of the key,
-// SplitMix64 of the index, Box–Muller), never from a global generator, so results do not
-// depend on request order or batching. A pair with a zero or tiny slope is the
-// non-identifiable case.
+// of DEM noise that common seeds do not remove; effects switched on count as parameter values
+// here). Draws come from a hash (FNV-1a of the key, SplitMix64 of the index, Box–Muller), never
+// from a global generator, so results do not depend on request order or batching. A pair with
+// a zero or tiny slope is the non-identifiable case. Effects have linear stand-in responses
+// (AnalyticResponse::effect_slopes), so that a study of them has known answers too.
 #include "calibrate/simulators/analytic_simulator.h"
 
 #include <cmath>
@@ -99,7 +100,13 @@ std::vector<Observation> AnalyticSimulator::evaluate(const std::vector<EvalReque
     const AnalyticResponse& r = it->second;
     const std::uint64_t k = seed_ + static_cast<std::uint64_t>(q.replicate);
     double a = expected(q.experiment, q.params) + r.noise_std * pseudo_normal(q.experiment, k);
-    if (r.jitter_std > 0) a += r.jitter_std * pseudo_normal(q.experiment + "|" + params_key(q.params), k);
+    for (const auto& [effect, value] : q.effects) {
+      const auto slope = r.effect_slopes.find(effect);
+      if (slope != r.effect_slopes.end()) a += slope->second * value;
+    }
+    if (r.jitter_std > 0) {
+      a += r.jitter_std * pseudo_normal(q.experiment + "|" + params_key(q.params) + params_key(q.effects), k);
+    }
     const double half = r.xy_half_spread * pseudo_normal(q.experiment + "|xy", k);
     o.ok = true;
     o.angle = a;

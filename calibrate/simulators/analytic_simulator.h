@@ -19,6 +19,9 @@ struct AnalyticResponse {
   double noise_std = 0;                  ///< per replicate, the same for every parameter value (unit: deg)
   double jitter_std = 0;                 ///< per replicate and parameter value, not common (unit: deg)
   double xy_half_spread = 0.2;           ///< std of (angle_x − angle_y)/2 per replicate (unit: deg)
+  /// Stand-ins for effects (EvalRequest::effects): angle += slope · value of each effect the
+  /// request switches on (absent at 0; a switch carries 1) (unit: deg per unit of the effect).
+  std::map<std::string, double> effect_slopes;
 };
 
 class AnalyticSimulator : public Simulator {
