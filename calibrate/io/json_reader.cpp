@@ -72,6 +72,17 @@ bool JsonReader::boolean(const std::string& key, bool fallback) {
   return v.get<bool>();
 }
 
+std::vector<std::string> JsonReader::strings(const std::string& key) {
+  const json& v = get(key);
+  if (!v.is_array()) throw InputError(field(key), "must be an array of strings");
+  std::vector<std::string> out;
+  for (size_t k = 0; k < v.size(); ++k) {
+    if (!v[k].is_string()) throw InputError(field(key) + "[" + std::to_string(k) + "]", "must be a string");
+    out.push_back(v[k].get<std::string>());
+  }
+  return out;
+}
+
 const json& JsonReader::object(const std::string& key) {
   const json& v = get(key);
   if (!v.is_object()) throw InputError(field(key), "must be a JSON object");

@@ -10,6 +10,7 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 #include "dem/errors.h"
 
@@ -35,6 +36,8 @@ class JsonReader {
   const json& object(const std::string& key);  ///< required JSON object
   const json& array(const std::string& key);   ///< required JSON array
   const json* optional_value(const std::string& key);  ///< nullptr when absent
+  /// Required array of strings; an element of another type is named by its index ("key[2]").
+  std::vector<std::string> strings(const std::string& key);
 
   /// Range checks that name the field.
   double positive(const std::string& key, double value) const;
