@@ -126,4 +126,57 @@ std::string to_svg(const Plot& p) {
   return o.str();
 }
 
+std::string to_svg(const BarChart& c) {
+  const double W = 640, L = 200, R = 20, T = 56, B = 45, row = 24;
+  const double H = T + B + row * static_cast<double>(std::max<size_t>(1, c.bars.size()));
+  double x0 = 1e300, x1 = -1e300;
+  auto take = [&](double v) { if (std::isfinite(v)) x0 = std::min(x0, v), x1 = std::max(x1, v); };
+  for (const Bar& b : c.bars) take(b.lo - b.lo_err), take(b.lo + b.lo_err), take(b.hi - b.hi_err), take(b.hi + b.hi_err);
+  for (const VLine& v : c.vlines) take(v.x);
+  if (!(x1 > x0)) x0 -= 1, x1 += 1;
+  const double mx = 0.05 * (x1 - x0);
+  x0 -= mx, x1 += mx;
+  auto X = [&](double v) { return L + (v - x0) / (x1 - x0) * (W - L - R); };
+  std::ostringstream o;
+  char buf[320];
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"" << W / 2 << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << esc(c.title) << "</text>\n";
+  std::snprintf(buf, sizeof buf, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"black\"/>\n",
+                L, T, W - L - R, H - T - B);
+  o << buf;
+  const double sx = nice_step(x1 - x0);
+  for (double v = std::ceil(x0 / sx) * sx; v <= x1; v += sx) {
+    std::snprintf(buf, sizeof buf, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ccc\"/><text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%g</text>\n",
+                  X(v), T, X(v), H - B, X(v), H - B + 16, std::abs(v) < 1e-12 * sx ? 0.0 : v);
+    o << buf;
+  }
+  o << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 10 << "\" text-anchor=\"middle\">" << esc(c.x_label) << "</text>\n";
+  for (size_t k = 0; k < c.vlines.size(); ++k) {
+    const VLine& v = c.vlines[k];
+    std::snprintf(buf, sizeof buf, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"/>"
+                  "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" fill=\"%s\">",
+                  X(v.x), T, X(v.x), H - B, v.colour.c_str(), X(v.x), T - 6 - 13.0 * static_cast<double>(k), v.colour.c_str());
+    o << buf << esc(v.label) << "</text>\n";
+  }
+  for (size_t k = 0; k < c.bars.size(); ++k) {
+    const Bar& b = c.bars[k];
+    const double y = T + row * (static_cast<double>(k) + 0.5);
+    const double a = X(std::min(b.lo, b.hi)), e = X(std::max(b.lo, b.hi));
+    std::snprintf(buf, sizeof buf, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">", L - 6, y + 4);
+    o << buf << esc(b.label.size() > 30 ? b.label.substr(0, 29) + "…" : b.label) << "</text>\n";
+    std::snprintf(buf, sizeof buf, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"14\" fill=\"%s\" opacity=\"0.75\"/>\n",
+                  a, y - 7, std::max(1.0, e - a), b.colour.c_str());
+    o << buf;
+    for (const auto& [at, err] : {std::pair{b.lo, b.lo_err}, std::pair{b.hi, b.hi_err}}) {
+      if (!(err > 0)) continue;
+      std::snprintf(buf, sizeof buf, "<path d=\"M%.1f %.1fV%.1fM%.1f %.1fH%.1fM%.1f %.1fV%.1f\" stroke=\"black\" fill=\"none\"/>\n",
+                    X(at - err), y - 4, y + 4, X(at - err), y, X(at + err), X(at + err), y - 4, y + 4);
+      o << buf;
+    }
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
 }  // namespace demcal::report
