@@ -11,6 +11,7 @@
 #include "calibrate/report/calibration_report.h"
 #include "calibrate/simulators/dem_simulator.h"
 #include "calibrate/simulators/replay_simulator.h"
+#include "calibrate/study/study_report.h"
 #include "dem/errors.h"
 
 namespace demcal::jobs {
@@ -137,13 +138,25 @@ json run_diagnosis_job(const PreparedJob& job, const std::string& out_dir, const
   return report::diagnosis_json(dj, result, job.data);
 }
 
+json run_study_job(const PreparedJob& job, const std::string& out_dir, const JobOptions& options,
+                   const JobHooks& hooks) {
+  const io::StudyJob& st = job.study;
+  DemRun run(job.data, st.dem, st.cache_path, out_dir, options, hooks);
+  const calib::StudyResult result = calib::run_study(
+      st.settings, run.sim(), [&](const calib::StudyProgress& p) { run.plan(p.phase, p.planned); });
+  report::write_study_report(out_dir, st, result, job.data);
+  return report::study_json(st, result, job.data);
+}
+
 }  // namespace
 
 PreparedJob prepare_job(const json& doc, const std::string& base_dir) {
   if (!doc.is_object()) throw InputError("(document)", "must be a JSON object");
   PreparedJob job;
   job.kind = doc.value("kind", "");
-  if (!doc.contains("kind") || !doc["kind"].is_string()) throw InputError("kind", "is required: simulate, calibrate or diagnose");
+  if (!doc.contains("kind") || !doc["kind"].is_string()) {
+    throw InputError("kind", "is required: simulate, calibrate, diagnose or study");
+  }
   if (job.kind == "simulate") {
     job.simulate = io::parse_simulate_job(doc, base_dir);
   } else if (job.kind == "calibrate") {
@@ -152,8 +165,11 @@ PreparedJob prepare_job(const json& doc, const std::string& base_dir) {
   } else if (job.kind == "diagnose") {
     job.diagnose = io::parse_diagnose_job(doc, base_dir);
     job.data = io::load_diagnose_data(job.diagnose);
+  } else if (job.kind == "study") {
+    job.study = io::parse_study_job(doc, base_dir);
+    job.data = io::load_study_data(job.study);
   } else {
-    throw InputError("kind", "must be simulate, calibrate or diagnose (got '" + job.kind + "')");
+    throw InputError("kind", "must be simulate, calibrate, diagnose or study (got '" + job.kind + "')");
   }
   job.name = doc.contains("name") && doc["name"].is_string() ? doc["name"].get<std::string>() : std::string();
   return job;
@@ -164,11 +180,15 @@ json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOp
   fs::create_directories(out_dir);
   if (job.kind == "simulate") return run_simulation(job, out_dir, options, hooks);
   if (job.kind == "diagnose") return run_diagnosis_job(job, out_dir, options, hooks);
+  if (job.kind == "study") return run_study_job(job, out_dir, options, hooks);
   return run_calibration_job(job, out_dir, options, hooks);
 }
 
 std::string result_file_name(const std::string& kind) {
-  return kind == "simulate" ? "result.json" : kind == "diagnose" ? "diagnosis.json" : "calibration.json";
+  if (kind == "simulate") return "result.json";
+  if (kind == "diagnose") return "diagnosis.json";
+  if (kind == "study") return "study.json";
+  return "calibration.json";
 }
 
 }  // namespace demcal::jobs

@@ -1,8 +1,9 @@
-// Jobs as the CLI and the service run them: a job document (kind simulate or calibrate) is
-// checked completely before anything runs (prepare_job, which throws InputError naming the field
-// and the rule), then executed into an output folder with optional observers and a stop flag.
-// `demcal simulate`, `demcal calibrate` and the service's runner share this code, so a job
-// gives the same files whichever way it was submitted.
+// Jobs as the CLI and the service run them: a job document (kind simulate, calibrate, diagnose
+// or study) is checked completely before anything runs (prepare_job, which throws InputError
+// naming the field and the rule), then executed into an output folder with optional observers
+// and a stop flag. `demcal simulate`, `demcal calibrate`, `demcal diagnose`, `demcal study` and
+// the service's runner share this code, so a job gives the same files whichever way it was
+// submitted.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "calibrate/diagnose/diagnose_job.h"
 #include "calibrate/io/calibrate_job.h"
 #include "calibrate/io/simulate_job.h"
+#include "calibrate/study/study_job.h"
 
 namespace demcal::jobs {
 
@@ -34,12 +36,13 @@ struct JobHooks {
 };
 
 struct PreparedJob {
-  std::string kind;  ///< simulate | calibrate | diagnose
+  std::string kind;  ///< simulate | calibrate | diagnose | study
   std::string name;
   io::SimulateJob simulate;
   io::CalibrateJob calibrate;
   io::DiagnoseJob diagnose;
-  calib::MeasuredDataSet data;  ///< calibrate, diagnose: the measured data set
+  io::StudyJob study;
+  calib::MeasuredDataSet data;  ///< calibrate, diagnose, study: the measured data set
 };
 
 /// Parses and checks a job document; relative paths are taken from base_dir. Throws InputError.
@@ -52,12 +55,14 @@ struct JobOptions {
 };
 
 /// Runs the job; writes its files into out_dir and returns its result document (result.json of
-/// a simulation, calibration.json of a calibration, diagnosis.json of a diagnosis). Throws Cancelled, SimulationError,
+/// a simulation, calibration.json of a calibration, diagnosis.json of a diagnosis, study.json of
+/// a study). Throws Cancelled, SimulationError,
 /// InputError (data that only a run can find wrong) or std::runtime_error.
 nlohmann::json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOptions& options,
                            const JobHooks& hooks = {});
 
-/// The main result file of a job kind ("result.json" or "calibration.json").
+/// The main result file of a job kind ("result.json", "calibration.json", "diagnosis.json",
+/// "study.json").
 std::string result_file_name(const std::string& kind);
 
 }  // namespace demcal::jobs
