@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
   add_job_options(diagnose, "Diagnose job (JSON)", dia.job_path, "Output folder (diagnosis.json, diagnosis.md, runs/)",
                   dia.out_dir, dia.sets, dia.workers, dia.quiet);
 
+  demcal::cli::StudyOptions stu;
+  auto* study = app.add_subcommand("study", "Measure the effect of each modelling term on each observable, with error bars");
+  add_job_options(study, "Study job (JSON)", stu.job_path, "Output folder (study.json, report.md, tornado_*.svg, runs/)",
+                  stu.out_dir, stu.sets, stu.workers, stu.quiet);
+
   demcal::cli::SynthOptions syn;
   auto* synth = app.add_subcommand("synth", "Make a synthetic measured data set, optionally with a hidden effect");
   add_job_options(synth, "Synth job (JSON)", syn.job_path, "Data set file to write (interchange format)", syn.out_path,
@@ -111,6 +116,9 @@ int main(int argc, char** argv) {
   serve->add_option("--max-sweep-points", L.max_sweep_points, "Points of one sweep list")->check(CLI::Range(2, 100000));
   serve->add_option("--max-sweep-evaluations", L.max_sweep_evaluations, "Points × replicates of one sweep list")
       ->check(CLI::Range(2, 10000000));
+  serve->add_option("--max-study-simulations", L.max_study_simulations,
+                    "Simulations of one study: (1 + term points) × experiments × replicates")
+      ->check(CLI::Range(1, 100000000));
   serve->add_option("--max-threads", L.max_threads, "Largest dem.workers and dem.threads (default: the machine's cores)")
       ->check(CLI::Range(0, 4096));
 
@@ -128,5 +136,6 @@ int main(int argc, char** argv) {
   if (*serve) return demcal::cli::run_serve(srv);
   if (*diagnose) return demcal::cli::run_diagnose(dia);
   if (*synth) return demcal::cli::run_synth(syn);
+  if (*study) return demcal::cli::run_study(stu);
   return 2;
 }

@@ -31,7 +31,7 @@ demcal_test(study_test unit calibrate/study_test.cpp)
 # The service: a real `demcal serve` on a loopback port, driven over HTTP (tests/api), and the
 # status page in headless Chromium (tests/browser, driven by playwright-core from npm).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(cls ServiceTest ResumeTest)
+foreach(cls ServiceTest ResumeTest StudyTest)
   add_test(NAME api.${cls} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_service.${cls}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/api)
   set_tests_properties(api.${cls} PROPERTIES LABELS api TIMEOUT 900

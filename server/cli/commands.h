@@ -92,6 +92,15 @@ struct DiagnoseOptions {
 };
 int run_diagnose(const DiagnoseOptions& o);
 
+struct StudyOptions {
+  std::string job_path;
+  std::string out_dir;
+  std::vector<std::string> sets;
+  int workers = 0;
+  bool quiet = false;
+};
+int run_study(const StudyOptions& o);
+
 struct SynthOptions {
   std::string job_path;
   std::string out_path;  ///< the data set file written

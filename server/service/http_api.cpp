@@ -376,7 +376,7 @@ void install_routes(httplib::Server& server, JobStore& store, Runner& runner, co
       const io::SandboxScope scope(options.sandbox);
       if (options.sandbox && doc.is_object()) {  // the path fields, named (resolve_path checks any other)
         const std::string kind = doc.value("kind", "");
-        if ((kind == "calibrate" || kind == "diagnose") && doc.contains("data") && doc["data"].is_string()) {
+        if ((kind == "calibrate" || kind == "diagnose" || kind == "study") && doc.contains("data") && doc["data"].is_string()) {
           io::sandboxed_path(*options.sandbox, doc["data"].get<std::string>(), "data");
         }
         if (kind == "simulate" && doc.contains("initial_state") && doc["initial_state"].is_object() &&

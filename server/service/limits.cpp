@@ -146,6 +146,33 @@ void check_dem_experiments(const calib::MeasuredDataSet& data, const calib::DemS
   }
 }
 
+/// A study's size and every point's simulation as it would run (a term can change the
+/// population, e.g. the size distribution's width, and with it the critical step).
+void check_study(const jobs::PreparedJob& job, const ServiceLimits& l) {
+  const calib::StudySettings& s = job.study.settings;
+  for (size_t t = 0; t < s.terms.size(); ++t) {
+    check_sweep(s.terms[t].values.size(), s.replicates, "terms[" + std::to_string(t) + "].values", l);
+  }
+  const int runs = calib::study_evaluations(s);
+  if (runs > l.max_study_simulations) {
+    throw InputError("terms", "(1 + points) × experiments × replicates gives " + std::to_string(runs) +
+                                  " simulations; at most " + std::to_string(l.max_study_simulations) +
+                                  " (--max-study-simulations)");
+  }
+  const calib::DemSimulator sim(job.data, job.study.dem, nullptr);
+  for (size_t t = 0; t < s.terms.size(); ++t) {
+    const calib::StudyTerm& term = s.terms[t];
+    std::vector<double> values = term.values;
+    if (term.is_switch) values = {1.0};
+    for (double v : values) {
+      for (const std::string& id : s.experiments) {
+        check_simulation(sim.job_for(calib::study_request(s, id, 0, &term, v)), l,
+                         "terms[" + std::to_string(t) + "] (" + term.name + " at " + num(v) + ", experiment " + id + ")");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool nests_deeper_than(const std::string& text, int max_depth) {
@@ -198,6 +225,11 @@ void check_job(const json& doc, const jobs::PreparedJob& job, const ServiceLimit
   if (job.kind == "diagnose") {
     check_dem_settings(job.diagnose.dem, l);
     check_dem_experiments(job.data, job.diagnose.dem, l);
+  }
+  if (job.kind == "study") {
+    check_dem_settings(job.study.dem, l);
+    check_dem_experiments(job.data, job.study.dem, l);
+    check_study(job, l);
   }
 }
 

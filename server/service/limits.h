@@ -44,6 +44,7 @@ struct ServiceLimits {
   double max_samples = 1e5;                ///< time-series samples of one simulation (max_s / sample_interval_s)
   int max_sweep_points = 64;               ///< points of one sweep list
   int max_sweep_evaluations = 512;         ///< points × replicates of one sweep list
+  int max_study_simulations = 2048;        ///< (1 + term points) × experiments × replicates of one study
   int max_threads = 0;                     ///< dem.workers and dem.threads (0 = the machine's cores)
 };
 

@@ -127,6 +127,76 @@ class ServiceTest(unittest.TestCase):
         self.assertEqual(self.server.wait(good_id, lambda j: j["state"] in TERMINAL)["state"], "succeeded")
 
 
+def tiny_study():
+    """The example study cut to one experiment at 4 % of the seeds and one switch: 8 small piles."""
+    job = load("examples/study/paper-terms.json")
+    job["data"] = load("examples/paper/paper-maize-2020.json")
+    del job["cache"]  # the server's own evaluation cache
+    job.update(experiments=["S-Al"], observables=["angle"], terms=[{"effect": "rolling_model:rvd"}])
+    job["dem"].update(count_scale=0.04, max_s=4, workers=1)
+    return job
+
+
+class StudyTest(unittest.TestCase):
+    """A study job through the service: refused naming the field, capped, run, followed, fetched."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory(prefix="demcal-api-")
+        self.server = Server(self.tmp.name).start()
+
+    def tearDown(self):
+        self.server.stop()
+        self.tmp.cleanup()
+
+    def test_tiny_study_events_result_chart_and_cache(self):
+        job = tiny_study()
+        huge = dict(job, replicates=64, experiments=[m["id"] for m in job["data"]["measured"]])
+        del huge["terms"]  # every effect of the registry at its bounds
+        for doc, field in [(dict(job, replicates=3), "replicates"),
+                           (dict(job, terms=[{"effect": "magic"}]), "terms[0].effect"),
+                           (dict(job, terms=[{"effect": "cohesion", "values": [-1]}]), "terms[0].values[0]"),
+                           (huge, "terms")]:
+            status, body = self.server.post("/api/v1/jobs", doc)
+            self.assertEqual(status, 400, body)
+            self.assertEqual(body["error"]["field"], field, body)
+        self.assertIn("--max-study-simulations", body["error"]["rule"])
+        self.assertEqual(self.server.get("/api/v1/jobs")[1]["total"], 0)
+
+        status, body = self.server.post("/api/v1/jobs", job)
+        self.assertEqual(status, 201, body)
+        events = self.server.events(body["id"])
+        self.assertEqual(events[-1][1]["state"], "succeeded", events[-1][1])
+        phases = {d["progress"]["phase"] for e, d in events if d["state"] == "running" and d["progress"]}
+        self.assertIn("term 1/1 rolling_model:rvd, point on, experiment S-Al", phases)
+        status, result = self.server.get(f"/api/v1/jobs/{body['id']}/result")
+        self.assertEqual(status, 200)
+        self.assertEqual(result["kind"], "study")
+        self.assertEqual(result["simulations"], 2 * 4)
+        self.assertEqual(result["settings"]["replicates"], 4)
+        base = result["baseline"][0]
+        measured = next(m for m in job["data"]["measured"] if m["id"] == "S-Al")
+        self.assertEqual((base["experiment"], base["observable"], base["n"]), ("S-Al", "angle", 4))
+        self.assertEqual(base["measured"], measured["mean_deg"])
+        on = result["terms"][0]["points"][0]
+        self.assertEqual(on["label"], "on")
+        effect = on["effects"][0]
+        self.assertAlmostEqual(effect["z"], effect["delta"] / effect["se"] if effect["se"] > 0 else 0.0)
+        names = [a["name"] for a in self.server.get(f"/api/v1/jobs/{body['id']}/artifacts")[1]["artifacts"]]
+        for n in ["study.json", "report.md", "tornado_S-Al_angle.svg"]:
+            self.assertIn(n, names)
+        status, svg = self.server.get(f"/api/v1/jobs/{body['id']}/artifacts/tornado_S-Al_angle.svg")
+        self.assertEqual(status, 200)
+        self.assertTrue(svg.startswith("<svg"))
+
+        # The same study again: every point comes from the server's evaluation cache.
+        again = self.server.post("/api/v1/jobs", job)[1]["id"]
+        j = self.server.wait(again, lambda j: j["state"] in TERMINAL, timeout=300)
+        self.assertEqual(j["state"], "succeeded", j)
+        second = self.server.get(f"/api/v1/jobs/{again}/result")[1]
+        self.assertEqual((second["simulations"], second["cached"]), (0, 2 * 4))
+        self.assertEqual(second["terms"], result["terms"])
+
+
 class ResumeTest(unittest.TestCase):
     """kill -9 in the middle of a calibration; restart; the job finishes with the same result."""
 

@@ -135,3 +135,45 @@ TEST(Cli, CalibrateReplayReproducesThePaper) {
 }
 
 }  // namespace
+
+namespace {
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+// `demcal study` on a tiny version of the example (one experiment at 4 % of the seeds, one
+// switch): the baseline and the switch, 4 replicates each. Run again on the same evaluation
+// cache, every simulation comes from it and the study is the same.
+TEST(Cli, StudyTinyExampleAndItsCache) {
+  const fs::path out = temp_dir("study");
+  const std::string tiny =
+      " --quiet --set 'experiments=[\"S-Al\"]' --set 'observables=[\"angle\"]'"
+      " --set 'terms=[{\"effect\": \"rolling_model:rvd\"}]' --set dem.count_scale=0.04 --set dem.max_s=4"
+      " --set dem.workers=2 --set cache=" + (out / "cache.db").string();
+  CmdResult r = run("study examples/study/paper-terms.json --out " + (out / "a").string() + tiny);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const json a = read_json(out / "a" / "study.json");
+  EXPECT_EQ(a["simulations"], 2 * 4);
+  EXPECT_EQ(a["cached"], 0);
+  ASSERT_EQ(a["terms"].size(), 1u);
+  EXPECT_EQ(a["terms"][0]["points"][0]["label"], "on");
+  EXPECT_TRUE(fs::exists(out / "a" / "report.md"));
+  EXPECT_TRUE(fs::exists(out / "a" / "tornado_S-Al_angle.svg"));
+
+  r = run("study examples/study/paper-terms.json --out " + (out / "b").string() + tiny);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const json b = read_json(out / "b" / "study.json");
+  EXPECT_EQ(b["simulations"], 0);
+  EXPECT_EQ(b["cached"], 2 * 4);
+  EXPECT_EQ(b["baseline"], a["baseline"]);
+  EXPECT_EQ(b["terms"], a["terms"]);
+
+  r = run("study examples/study/paper-terms.json --out " + (out / "c").string() + tiny + " --set replicates=2");
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("replicates"), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
+}  // namespace
