@@ -176,7 +176,7 @@ class StudyTest(unittest.TestCase):
         base = result["baseline"][0]
         measured = next(m for m in job["data"]["measured"] if m["id"] == "S-Al")
         self.assertEqual((base["experiment"], base["observable"], base["n"]), ("S-Al", "angle", 4))
-        self.assertEqual(base["measured"], measured["mean_deg"])
+        self.assertAlmostEqual(base["measured"], measured["mean_deg"], delta=0.005)  # printed to 0.01 deg
         on = result["terms"][0]["points"][0]
         self.assertEqual(on["label"], "on")
         effect = on["effects"][0]
