@@ -1,5 +1,5 @@
 // libFuzzer target: the job codec as the service runs it on a submitted body — the depth scan,
-// JSON parsing, jobs::prepare_job (simulate, calibrate, diagnose documents, inline data sets)
+// JSON parsing, jobs::prepare_job (simulate, calibrate, diagnose, study documents, inline data sets)
 // inside a sandbox with no data roots, then the service's limits and the physics check. Bad
 // input must end as InputError (or another std::exception, answered 400); a crash, a sanitizer
 // report, a hang or runaway memory is a finding.
