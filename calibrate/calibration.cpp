@@ -24,6 +24,7 @@
 #include "calibrate/simulators/replay_simulator.h"
 #include "calibrate/solvers/root_nlopt.h"
 #include "calibrate/solvers/surrogate.h"
+#include "calibrate/stats/distributions.h"
 #include "dem/errors.h"
 
 namespace demcal::calib {

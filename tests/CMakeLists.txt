@@ -26,6 +26,7 @@ demcal_test(cache_test unit calibrate/cache_test.cpp)
 demcal_test(solvers_test unit calibrate/solvers_test.cpp)
 demcal_test(methods_test unit calibrate/methods_test.cpp)
 demcal_test(replay_test unit calibrate/replay_test.cpp)
+demcal_test(distributions_test unit calibrate/distributions_test.cpp)
 
 # The service: a real `demcal serve` on a loopback port, driven over HTTP (tests/api), and the
 # status page in headless Chromium (tests/browser, driven by playwright-core from npm).

@@ -111,9 +111,4 @@ struct DiagnoseProgress {
 DiagnosisResult run_diagnosis(const DiagnoseSettings& settings, const MeasuredDataSet& data, Simulator& sim,
                               const std::function<void(const DiagnoseProgress&)>& progress = {});
 
-/// Upper tail of the χ² distribution, P(X > x) with `dof` degrees of freedom.
-double chi2_survival(double x, double dof);
-/// Two-sided normal quantile: z with P(|Z| > z) = alpha.
-double normal_two_sided(double alpha);
-
 }  // namespace demcal::calib

@@ -323,16 +323,6 @@ Interval inverse_prediction_interval(const SurrogateFit& fit, double target, dou
   return iv;
 }
 
-double z_from_confidence(double confidence) {
-  const double p = 0.5 * (1 + confidence);  // Φ(z) = p, Φ(z) = erfc(−z/√2)/2
-  double a = 0, b = 40;
-  for (int k = 0; k < 200; ++k) {
-    const double m = 0.5 * (a + b);
-    (0.5 * std::erfc(-m / std::sqrt(2.0)) < p ? a : b) = m;
-  }
-  return 0.5 * (a + b);
-}
-
 std::string fmt(double value, int significant) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", significant, value);

@@ -74,14 +74,12 @@ struct Interval {
   std::string note;
 };
 
-/// The set of mu in [lo, hi] where |fit(mu) − target| ≤ z·sqrt(target_se² + var_fit(mu)).
+/// The set of mu in [lo, hi] where |fit(mu) − target| ≤ z·sqrt(target_se² + var_fit(mu)); z is
+/// the two-sided normal quantile of the level (z_from_confidence, calibrate/stats/distributions.h).
 /// target_se is every uncertainty not in var_fit: the measured mean's standard error, combined
 /// by the caller with any offset shared by all samples (common random numbers).
 Interval inverse_prediction_interval(const SurrogateFit& fit, double target, double target_se, double lo, double hi,
                                      double z, int grid = 2000);
-
-/// Two-sided standard-normal quantile for a confidence level in (0, 1): 0.95 → 1.95996.
-double z_from_confidence(double confidence);
 
 /// Shortest decimal rendering for notes ("0.0683", "13.835").
 std::string fmt(double value, int significant = 4);

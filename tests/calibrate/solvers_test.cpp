@@ -8,6 +8,7 @@
 #include "calibrate/solvers/identifiability.h"
 #include "calibrate/solvers/root_nlopt.h"
 #include "calibrate/solvers/surrogate.h"
+#include "calibrate/stats/distributions.h"
 #include "dem/errors.h"
 
 namespace demcal::calib {
