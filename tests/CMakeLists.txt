@@ -27,6 +27,12 @@ demcal_test(solvers_test unit calibrate/solvers_test.cpp)
 demcal_test(methods_test unit calibrate/methods_test.cpp)
 demcal_test(replay_test unit calibrate/replay_test.cpp)
 demcal_test(distributions_test unit calibrate/distributions_test.cpp)
+# The closing loop's pieces (calibrate/diagnose): ledger, bounded least squares, response
+# surfaces, profile interval.
+demcal_test(ledger_test unit diagnose/ledger_test.cpp)
+demcal_test(bounded_lsq_test unit diagnose/bounded_lsq_test.cpp)
+demcal_test(response_surface_test unit diagnose/response_surface_test.cpp)
+demcal_test(profile_interval_test unit diagnose/profile_interval_test.cpp)
 
 # The service: a real `demcal serve` on a loopback port, driven over HTTP (tests/api), and the
 # status page in headless Chromium (tests/browser, driven by playwright-core from npm).

@@ -19,6 +19,11 @@
 //  4. The best effect is refined (Broyden updates of the Jacobian, one DEM point per
 //     iteration) and its final point's DEM runs give the residuals "after". The parameter's
 //     interval comes from the linearised covariance, inflated by sqrt(χ²/dof) when that is > 1.
+//
+// The pieces, each with its own contract and unit test: the record of every evaluated point
+// and the pooled noise (ledger.h), the bounded weighted least squares (bounded_lsq.h), the
+// response surfaces (response_surface.h), the profile interval (profile_interval.h) and the
+// distributions (calibrate/stats/distributions.h). This file only sequences them.
 #pragma once
 
 #include <functional>
