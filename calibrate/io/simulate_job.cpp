@@ -9,7 +9,7 @@
 
 #include "calibrate/io/json_reader.h"
 #include "dem/contact/table.h"
-#include "dem/shapes/maize.h"
+#include "dem/shapes/seed_shapes.h"
 
 namespace demcal::io {
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "dem/scenarios/repose_test.h"
-#include "dem/shapes/maize.h"
+#include "dem/shapes/seed_shapes.h"
 
 namespace demcal::io {
 

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/measure/vtu_writer.h"
-#include "dem/shapes/maize.h"
+#include "dem/shapes/seed_shapes.h"
 #include "server/cli/commands.h"
 
 namespace demcal::cli {

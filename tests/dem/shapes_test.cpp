@@ -1,7 +1,7 @@
 // The maize templates against the analytic solids they are fitted to.
 #include <gtest/gtest.h>
 
-#include "dem/shapes/maize.h"
+#include "dem/shapes/seed_shapes.h"
 
 namespace demcal::dem {
 namespace {

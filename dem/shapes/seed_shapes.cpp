@@ -1,4 +1,4 @@
-#include "dem/shapes/maize.h"
+#include "dem/shapes/seed_shapes.h"
 
 #include <algorithm>
 #include <array>
