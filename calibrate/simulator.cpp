@@ -1,38 +1,24 @@
 // Pair names and observable look-up shared by every simulator and method.
 //
-// The three species of the maize model are ordered HT < SC < S, the order of the interchange
-// format's pair list ("HT-HT", "SC-SC", "S-S", "HT-S", "SC-S", "HT-SC"): a pair is written with
-// its species in that order, so "S-HT" and "HT-S" name one entry of the symmetric table. Any
-// other species code is an input error, never a silently new pair.
+// The global pair table is the default species table of the data layer (calibrate/data/
+// measured.h, default_species()): the names a calibration job's pair keys are checked against
+// before any data set is read. A pair is written with its species in the table's order, so
+// "S-HT" and "HT-S" name one entry of the symmetric table; any other species code is an input
+// error, never a silently new pair. Code that holds a data set asks the data set instead
+// (MeasuredDataSet::pair_names, canonical_pair), whose species come from its own `shapes`.
 #include "calibrate/simulator.h"
 
-#include <array>
-
+#include "calibrate/data/measured.h"
 #include "dem/errors.h"
 
 namespace demcal::calib {
 
-namespace {
-
-constexpr std::array<const char*, 3> kSpeciesOrder = {"HT", "SC", "S"};  // canonical order
-
-int species_rank(const std::string& code) {
-  for (std::size_t i = 0; i < kSpeciesOrder.size(); ++i)
-    if (code == kSpeciesOrder[i]) return static_cast<int>(i);
-  throw InputError("pair", "unknown species '" + code + "' (one of HT, SC, S)");
-}
-
-}  // namespace
-
 const std::vector<std::string>& pair_names() {
-  static const std::vector<std::string> names = {"HT-HT", "SC-SC", "S-S", "HT-S", "SC-S", "HT-SC"};
+  static const std::vector<std::string> names = pair_names_of(default_species());
   return names;
 }
 
-std::string canonical_pair(const std::string& a, const std::string& b) {
-  const int ra = species_rank(a), rb = species_rank(b);
-  return ra <= rb ? a + "-" + b : b + "-" + a;
-}
+std::string canonical_pair(const std::string& a, const std::string& b) { return canonical_pair_of(default_species(), a, b); }
 
 double Observation::get(const std::string& observable) const {
   if (observable == "angle") return angle;

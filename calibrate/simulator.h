@@ -16,9 +16,11 @@ namespace demcal::calib {
 
 using ParamValues = std::map<std::string, double>;
 
-/// The six pair names of a three-species table, in the interchange format's order.
+/// The pair names of the default species table (calibrate/data/measured.h), in the interchange
+/// format's order; a data set's own: MeasuredDataSet::pair_names().
 const std::vector<std::string>& pair_names();
-/// "S-HT" → "HT-S": the canonical name of a pair (throws InputError for unknown species).
+/// "S-HT" → "HT-S": the canonical name of a pair of the default table (throws InputError for
+/// unknown species); a data set's own: MeasuredDataSet::canonical_pair().
 std::string canonical_pair(const std::string& a, const std::string& b);
 
 struct EvalRequest {

@@ -21,11 +21,124 @@ double Observable::std_error(double fallback_std) const {
   return s / std::sqrt(static_cast<double>(std::max(1, n)));
 }
 
-std::string species_code(const std::string& shape_name) {
-  if (shape_name == "horse_tooth") return "HT";
-  if (shape_name == "spherical_cone") return "SC";
-  if (shape_name == "spherical") return "S";
-  throw InputError("composition." + shape_name, "unknown shape (horse_tooth, spherical_cone, spherical)");
+namespace {
+
+// The default species table: the interchange format's shape names (the paper's data set names no
+// code, builder or material) with their codes and template builders, in canonical order. The one
+// place these names are written outside the shape library and the examples.
+struct DefaultSpecies {
+  const char* shape;
+  const char* code;
+  const char* builder;
+};
+constexpr DefaultSpecies kDefaultSpecies[] = {
+    {"horse_tooth", "HT", "horse_tooth"}, {"spherical_cone", "SC", "spherical_cone"}, {"spherical", "S", "sphere"}};
+
+std::string string_key(const json& entry, const char* key, const std::string& field, const std::string& fallback) {
+  if (!entry.contains(key)) return fallback;
+  if (!entry[key].is_string() || entry[key].get<std::string>().empty()) {
+    throw InputError(field + "." + key, "must be a non-empty string");
+  }
+  return entry[key].get<std::string>();
+}
+
+/// The material seeds touch seeds with: the one material m of `materials` with an entry
+/// "m-m" in `interactions` ("" when there is not exactly one).
+std::string self_interaction_material(const json& doc) {
+  if (!doc.contains("materials") || !doc["materials"].is_object() || !doc.contains("interactions") ||
+      !doc["interactions"].is_object()) {
+    return "";
+  }
+  std::string found;
+  for (const auto& [m, _] : doc["materials"].items()) {
+    if (!doc["interactions"].contains(m + "-" + m)) continue;
+    if (!found.empty()) return "";
+    found = m;
+  }
+  return found;
+}
+
+}  // namespace
+
+std::vector<Species> data_species(const json& doc) {
+  std::vector<Species> out;
+  const std::string material = self_interaction_material(doc);
+  if (!doc.contains("shapes") || !doc["shapes"].is_object()) {
+    for (const DefaultSpecies& d : kDefaultSpecies) out.push_back({d.shape, d.code, d.builder, material});
+    return out;
+  }
+  const json& shapes = doc["shapes"];
+  std::vector<Species> others;
+  for (const DefaultSpecies& d : kDefaultSpecies) {
+    if (shapes.contains(d.shape)) out.push_back({d.shape, d.code, d.builder, material});
+  }
+  for (const auto& [name, entry] : shapes.items()) {
+    const std::string f = "shapes." + name;
+    if (!entry.is_object()) throw InputError(f, "must be a JSON object");
+    Species* sp = nullptr;
+    for (Species& s : out) sp = s.shape == name ? &s : sp;
+    if (!sp) {
+      others.push_back({name, name, "", material});
+      sp = &others.back();
+    }
+    sp->code = string_key(entry, "code", f, sp->code);
+    sp->builder = string_key(entry, "template", f, sp->builder);
+    sp->material = string_key(entry, "material", f, sp->material);
+    if (sp->code.find('-') != std::string::npos || sp->code.find('+') != std::string::npos) {
+      throw InputError(f + ".code", "must not contain '-' or '+' (pair and experiment names use them)");
+    }
+  }
+  out.insert(out.end(), others.begin(), others.end());
+  for (size_t i = 0; i < out.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (out[i].code == out[j].code) {
+        throw InputError("shapes." + out[i].shape + ".code", "repeats the code '" + out[i].code + "' of shapes." + out[j].shape);
+      }
+    }
+  }
+  return out;
+}
+
+std::string interaction_key(const json& interactions, const std::string& a, const std::string& b) {
+  if (interactions.is_object() && !interactions.contains(a + "-" + b) && interactions.contains(b + "-" + a)) return b + "-" + a;
+  return a + "-" + b;
+}
+
+const std::vector<Species>& default_species() {
+  static const std::vector<Species> table = [] {
+    std::vector<Species> t;
+    for (const DefaultSpecies& d : kDefaultSpecies) t.push_back({d.shape, d.code, d.builder, ""});
+    return t;
+  }();
+  return table;
+}
+
+std::vector<std::string> pair_names_of(const std::vector<Species>& species) {
+  std::vector<std::string> names;
+  for (const Species& s : species) names.push_back(s.code + "-" + s.code);
+  for (size_t b = species.size(); b-- > 1;) {
+    for (size_t a = 0; a < b; ++a) names.push_back(species[a].code + "-" + species[b].code);
+  }
+  return names;
+}
+
+std::string canonical_pair_of(const std::vector<Species>& species, const std::string& a, const std::string& b) {
+  auto rank = [&](const std::string& code) {
+    for (size_t i = 0; i < species.size(); ++i) {
+      if (species[i].code == code) return i;
+    }
+    std::string known;
+    for (const Species& s : species) known += (known.empty() ? "" : ", ") + s.code;
+    throw InputError("pair", "unknown species '" + code + "' (one of " + known + ")");
+  };
+  return rank(a) <= rank(b) ? a + "-" + b : b + "-" + a;
+}
+
+const Species& MeasuredDataSet::species_by_code(const std::string& code) const {
+  for (const Species& s : species) {
+    if (s.code == code) return s;
+  }
+  throw InputError("species", "no species '" + code + "' in " + source);
 }
 
 const Experiment& MeasuredDataSet::experiment(const std::string& id) const {
@@ -80,6 +193,9 @@ MeasuredDataSet parse_measured_data(const json& doc, const std::string& source) 
   for (const char* key : {"shapes", "materials", "interactions", "containers"}) {
     if (doc.contains(key) && !doc[key].is_object()) throw InputError(key, "must be a JSON object");
   }
+  ds.species = data_species(doc);
+  std::string shape_list;
+  for (const Species& sp : ds.species) shape_list += (shape_list.empty() ? "" : ", ") + sp.shape;
   for (size_t k = 0; k < list.size(); ++k) {
     const std::string f = "measured[" + std::to_string(k) + "]";
     const json& m = list[k];
@@ -105,13 +221,10 @@ MeasuredDataSet parse_measured_data(const json& doc, const std::string& source) 
       if (!whole || n.get<std::int64_t>() <= 0) {
         throw InputError(f + ".composition." + it.key(), "must be a positive whole number of seeds (at most 1e9)");
       }
-      std::string code;
-      try {
-        code = species_code(it.key());
-      } catch (const InputError&) {
-        throw InputError(f + ".composition." + it.key(), "unknown shape (horse_tooth, spherical_cone, spherical)");
-      }
-      e.composition[code] = it.value().get<int>();
+      const Species* sp = nullptr;
+      for (const Species& x : ds.species) sp = x.shape == it.key() ? &x : sp;
+      if (!sp) throw InputError(f + ".composition." + it.key(), "unknown shape (the data set's shapes: " + shape_list + ")");
+      e.composition[sp->code] = it.value().get<int>();
     }
     if (m.contains("role")) {
       if (!m["role"].is_string() || (m["role"] != "validation" && m["role"] != "calibration")) {

@@ -5,6 +5,15 @@
 // `materials`, `interactions`, `containers` and `measured` keys. load_measured_data() reads
 // any file in that schema (unknown top-level keys are kept, not required); errors name the
 // field ("measured[3].angle_x_deg_replicates[2]: must be a number").
+//
+// Species come from the data set, never from the code: every entry of `shapes` is a species,
+// and may say its code (`code`, the name pair keys use), its template builder (`template`:
+// sphere, horse_tooth or spherical_cone, the shape library of dem/shapes) and its material
+// (`material`, a key of `materials`). What an entry leaves out comes from one default table
+// (measured.cpp, kDefaultSpecies: the paper's shape names with their codes and builders; the
+// shape's own name otherwise), and the material from the data set's one self-interaction
+// `<m>-<m>` in `interactions` (the material seeds touch seeds with). Species are ordered as in
+// that table, then in the order of `shapes`; a pair is written with its species in that order.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -34,15 +43,43 @@ struct Experiment {
   std::map<std::string, Observable> observed;
 };
 
-/// Species codes of the interchange format's shape names.
-std::string species_code(const std::string& shape_name);  // horse_tooth → HT, spherical_cone → SC, spherical → S
+/// One seed species of a data set.
+struct Species {
+  std::string shape;     ///< its entry in the data set's `shapes` (the key compositions use)
+  std::string code;      ///< its name in pair keys and Experiment::composition
+  std::string builder;   ///< template builder: sphere | horse_tooth | spherical_cone ("" = none known)
+  std::string material;  ///< its entry in `materials` ("" when the data set does not tell)
+};
+
+/// The species of a data set document, in canonical order (see above); the default table's
+/// species when the document has no `shapes`. Throws InputError{"shapes.<name>…"} for a
+/// malformed entry.
+std::vector<Species> data_species(const nlohmann::json& doc);
+/// The species table's pair names, each written in canonical order: every self pair, then the
+/// cross pairs grouped by their later species, last first ("HT-HT", "SC-SC", "S-S", "HT-S",
+/// "SC-S", "HT-SC" for the paper's species: the interchange format's order).
+std::vector<std::string> pair_names_of(const std::vector<Species>& species);
+/// The canonical name "a-b" of a pair of species codes of the table; throws InputError{"pair"}.
+std::string canonical_pair_of(const std::vector<Species>& species, const std::string& a, const std::string& b);
+/// The key of the interaction entry of materials a and b in a data set's `interactions`:
+/// "a-b", or "b-a" when only that one is present.
+std::string interaction_key(const nlohmann::json& interactions, const std::string& a, const std::string& b);
+/// The default species table (kDefaultSpecies) without materials: the table of a calibration
+/// job's pair names before its data set is read.
+const std::vector<Species>& default_species();
 
 struct MeasuredDataSet {
   std::string source;                   ///< file it came from
   std::vector<Experiment> experiments;
+  std::vector<Species> species = default_species();  ///< data_species(raw); a set built in code: the default table
   nlohmann::json raw;                   ///< the whole document (shapes, materials, interactions, containers, paper_simulations)
 
   const Experiment& experiment(const std::string& id) const;  ///< throws InputError if absent
+  const Species& species_by_code(const std::string& code) const;  ///< throws InputError if absent
+  std::vector<std::string> pair_names() const { return pair_names_of(species); }
+  std::string canonical_pair(const std::string& a, const std::string& b) const {
+    return canonical_pair_of(species, a, b);
+  }
 };
 
 /// Throws demcal::InputError{field, rule}.

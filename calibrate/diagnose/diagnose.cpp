@@ -61,8 +61,9 @@ EvaluationLedger make_ledger(const DiagnoseSettings& s, const MeasuredDataSet& d
 class PointRunner {
  public:
   PointRunner(const DiagnoseSettings& s, Simulator& sim, EvaluationLedger& ledger, std::vector<std::string> experiments,
-              const std::function<void(const DiagnoseProgress&)>& progress)
-      : s_(s), sim_(sim), ledger_(ledger), experiments_(std::move(experiments)), progress_(progress) {}
+              std::vector<std::string> pairs, const std::function<void(const DiagnoseProgress&)>& progress)
+      : s_(s), sim_(sim), ledger_(ledger), experiments_(std::move(experiments)), pairs_(std::move(pairs)),
+        progress_(progress) {}
 
   /// One point: `replicates` runs of every experiment at coefficient mu with `effect` at q.
   Point eval(double mu, const std::string& effect, double q, const std::string& phase) {
@@ -72,7 +73,7 @@ class PointRunner {
       for (int r = 0; r < s_.replicates; ++r) {
         EvalRequest req;
         req.experiment = id;
-        for (const std::string& p : pair_names()) req.params[p] = mu;
+        for (const std::string& p : pairs_) req.params[p] = mu;
         req.replicate = r;
         if (!effect.empty()) req.effects[effect] = q;
         batch.push_back(std::move(req));
@@ -107,6 +108,7 @@ class PointRunner {
   Simulator& sim_;
   EvaluationLedger& ledger_;
   std::vector<std::string> experiments_;
+  std::vector<std::string> pairs_;  ///< the data set's species pairs
   std::function<void(const DiagnoseProgress&)> progress_;
   int done_ = 0, planned_ = 0;
 };
@@ -226,7 +228,7 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> experiments;
   EvaluationLedger ledger = make_ledger(s, data, experiments);
-  PointRunner runner(s, sim, ledger, experiments, progress);
+  PointRunner runner(s, sim, ledger, experiments, data.pair_names(), progress);
   DiagnosisResult out;
   const Eigen::VectorXd y = ledger.measured();
 

@@ -11,12 +11,13 @@ using nlohmann::json;
 
 json synthesize(const io::SynthJob& job, Simulator& sim) {
   json doc = io::synth_skeleton(job);
+  const std::vector<std::string> pairs = pair_names_of(data_species(doc));
   std::vector<EvalRequest> batch;
   for (const json& e : job.experiments) {
     for (int r = 0; r < job.replicates; ++r) {
       EvalRequest req;
       req.experiment = e.at("id").get<std::string>();
-      for (const std::string& p : pair_names()) req.params[p] = job.rolling_friction;
+      for (const std::string& p : pairs) req.params[p] = job.rolling_friction;
       req.replicate = r;
       if (!job.hidden_effect.empty()) req.effects[job.hidden_effect] = job.hidden_value;
       batch.push_back(std::move(req));

@@ -54,7 +54,8 @@ Effect find_effect(const nlohmann::json& data, const std::string& name, const st
                    const std::string& rolling_model = "cdt");
 
 /// Helpers for effect files: the materials of the data set's containers, and the declared
-/// seed-wall value `key` ("static_friction", "rolling_friction") of one material.
+/// seed-wall value `key` ("static_friction", "rolling_friction") of one material: the
+/// interaction entry of the seeds' material (calibrate/data/measured.h, data_species) with it.
 std::set<std::string> container_materials(const nlohmann::json& data);
 double declared_wall_value(const nlohmann::json& data, const std::string& material, const std::string& key,
                            double fallback);

@@ -2,6 +2,7 @@
 // or box walls and the bottom plate) differs from the declared value; one effect per material.
 #include <set>
 
+#include "calibrate/data/measured.h"
 #include "calibrate/effects/effect.h"
 #include "calibrate/io/simulate_job.h"
 
@@ -19,7 +20,11 @@ std::set<std::string> container_materials(const nlohmann::json& data) {
 
 double declared_wall_value(const nlohmann::json& data, const std::string& material, const std::string& key,
                            double fallback) {
-  const std::string k = "maize-" + material;
+  // The seeds' material from the data set (its first species'; the paper's species share one).
+  const std::vector<Species> species = data_species(data);
+  if (species.empty() || species.front().material.empty()) return fallback;
+  const std::string seeds = species.front().material;
+  const std::string k = interaction_key(data.contains("interactions") ? data["interactions"] : nlohmann::json(), seeds, material);
   if (data.contains("interactions") && data["interactions"].contains(k) && data["interactions"][k].contains(key) &&
       data["interactions"][k][key].is_number()) {
     return data["interactions"][k][key].get<double>();

@@ -254,8 +254,13 @@ void run_detailed(RunContext& ctx, CalibrationResult& out) {
     std::string pair;
     std::set<std::string> species;
   };
-  const std::vector<Step> steps = {{"HT-HT", {"HT"}},     {"SC-SC", {"SC"}},     {"S-S", {"S"}},
-                                   {"HT-S", {"HT", "S"}}, {"SC-S", {"SC", "S"}}, {"HT-SC", {"HT", "SC"}}};
+  // Every pair of the data set's species, self pairs first (MeasuredDataSet::pair_names), each on
+  // the experiment with exactly its species.
+  std::vector<Step> steps;
+  for (const std::string& pair : ctx.data.pair_names()) {
+    const size_t dash = pair.find('-');
+    steps.push_back({pair, {pair.substr(0, dash), pair.substr(dash + 1)}});
+  }
   std::vector<const Experiment*> exps;
   for (const Step& st : steps) {
     std::string several;

@@ -32,30 +32,28 @@ double number_at(const json& j, const std::string& key, const std::string& field
   return v.get<double>();
 }
 
-io::ShapeSpec shape_spec(const json& shapes, const std::string& shape_name) {
-  const std::string f = "shapes." + shape_name;
-  const json& s = at(shapes, shape_name, "shapes");
+/// The template of a species from its `shapes` entry, by the builder the entry names
+/// (Species::builder; its dimension keys are the builder's).
+io::ShapeSpec shape_spec(const json& shapes, const Species& species) {
+  const std::string f = "shapes." + species.shape;
+  const json& s = at(shapes, species.shape, "shapes");
   const json& d = at(s, "dimensions_mm", f);
   io::ShapeSpec spec;
-  spec.type = shape_name == "spherical" ? "sphere" : shape_name;
-  if (shape_name == "horse_tooth") {
+  spec.type = species.builder;
+  if (species.builder == "horse_tooth") {
     spec.horse_tooth = {number_at(d, "H", f) * kMm, number_at(d, "W1_upper_base", f) * kMm,
                         number_at(d, "W2_lower_base", f) * kMm, number_at(d, "T_thickness", f) * kMm};
     spec.n_spheres = s.value("sub_spheres_in_paper_model", 11);
-  } else if (shape_name == "spherical_cone") {
+  } else if (species.builder == "spherical_cone") {
     spec.spherical_cone = {number_at(d, "D1_upper", f) * kMm, number_at(d, "D2_lower", f) * kMm,
                            number_at(d, "H_length", f) * kMm};
     spec.n_spheres = s.value("sub_spheres_in_paper_model", 3);
-  } else {
+  } else if (species.builder == "sphere") {
     spec.diameter = number_at(d, "D", f) * kMm;
+  } else {
+    throw InputError(f + ".template", "must be sphere, horse_tooth or spherical_cone to build a DEM job");
   }
   return spec;
-}
-
-std::string shape_of(const std::string& code) {
-  if (code == "HT") return "horse_tooth";
-  if (code == "SC") return "spherical_cone";
-  return "spherical";
 }
 
 /// Restitution, sliding and rolling friction of one interaction of the data set.
@@ -72,7 +70,8 @@ dem::InteractionDef declared_interaction(const json& inter, const std::string& k
 }
 
 /// The simulate job of one experiment of the data set, without its rolling table.
-io::SimulateJob experiment_job(const json& raw, const Experiment& e, const DemSettings& st) {
+io::SimulateJob experiment_job(const MeasuredDataSet& data, const Experiment& e, const DemSettings& st) {
+  const json& raw = data.raw;
   const json& containers = at(raw, "containers", "");
   const json& cont = at(containers, e.container, "containers");
   const json& inter = at(raw, "interactions", "");
@@ -95,26 +94,35 @@ io::SimulateJob experiment_job(const json& raw, const Experiment& e, const DemSe
     }
     throw InputError(field, "names no material of the data set ('" + name + "')");
   };
-  const int seed_material = material("maize", "materials.maize");
+  std::vector<const Species*> species;
   for (const auto& [code, count] : e.composition) {
+    const Species& spc = data.species_by_code(code);
+    if (spc.material.empty()) {
+      throw InputError("shapes." + spc.shape + ".material",
+                       "is required to build a DEM job (the data set has no single self-interaction '<m>-<m>')");
+    }
     io::SpeciesSpec sp;
     sp.name = code;
-    sp.material = seed_material;
-    sp.shape = shape_spec(shapes, shape_of(code));
-    sp.volume_std_fraction = at(shapes, shape_of(code), "shapes").value("volume_std_fraction", 0.0);
+    sp.material = material(spc.material, "shapes." + spc.shape + ".material");
+    sp.shape = shape_spec(shapes, spc);
+    sp.volume_std_fraction = at(shapes, spc.shape, "shapes").value("volume_std_fraction", 0.0);
     sp.count = std::max(1, static_cast<int>(std::lround(count * st.count_scale)));
     def.world.species.push_back({sp.name, sp.material});
     job.species.push_back(std::move(sp));
+    species.push_back(&spc);
   }
   const std::string wall_material = at(cont, "material", "containers." + e.container).get<std::string>();
   const int wm = material(wall_material, "containers." + e.container + ".material");
   const int ns = static_cast<int>(job.species.size());
   def.world.interactions.resize(ns, static_cast<int>(def.world.materials.size()));
-  const dem::InteractionDef pair = declared_interaction(inter, "maize-maize", false, st.rolling_model);
-  const dem::InteractionDef wall = declared_interaction(inter, "maize-" + wall_material, true, st.rolling_model);
   for (int a = 0; a < ns; ++a) {
-    for (int b = a; b < ns; ++b) def.world.interactions.set_pair(a, b, pair);
-    def.world.interactions.set_wall(a, wm, wall);
+    const std::string& ma = species[static_cast<size_t>(a)]->material;
+    for (int b = a; b < ns; ++b) {
+      const std::string& mb = species[static_cast<size_t>(b)]->material;
+      def.world.interactions.set_pair(a, b, declared_interaction(inter, interaction_key(inter, ma, mb), false, st.rolling_model));
+    }
+    def.world.interactions.set_wall(a, wm, declared_interaction(inter, interaction_key(inter, ma, wall_material), true,
+                                                                st.rolling_model));
   }
   def.world.lever_arm = io::parse_lever_arm(st.lever_arm, "dem.lever_arm");
   def.container_material = def.plate_material = wm;
@@ -175,7 +183,7 @@ DemSimulator::DemSimulator(const MeasuredDataSet& data, DemSettings settings, Ev
                            const std::atomic<bool>* stop)
     : data_(data), settings_(std::move(settings)), cache_(cache), stop_(stop) {
   io::model_index_or_throw(dem::Kind::kRolling, settings_.rolling_model, "dem.rolling_model");
-  for (const Experiment& e : data_.experiments) base_.emplace(e.id, experiment_job(data_.raw, e, settings_));
+  for (const Experiment& e : data_.experiments) base_.emplace(e.id, experiment_job(data_, e, settings_));
   effects_ = effects_for(data_.raw, settings_.rolling_model);
 }
 
@@ -188,7 +196,7 @@ io::SimulateJob DemSimulator::job_for(const EvalRequest& r) const {
   const Experiment& e = data_.experiment(r.experiment);
   for (auto a = e.composition.begin(); a != e.composition.end(); ++a) {
     for (auto b = a; b != e.composition.end(); ++b) {
-      const std::string name = canonical_pair(a->first, b->first);
+      const std::string name = data_.canonical_pair(a->first, b->first);
       auto p = r.params.find(name);
       if (p == r.params.end()) throw InputError("params." + name, "the rolling table lacks this pair");
       io::set_parameter(job, "interactions." + a->first + "-" + b->first + ".rolling.mu_r", p->second);

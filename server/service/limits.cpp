@@ -131,7 +131,7 @@ void check_dem_experiments(const calib::MeasuredDataSet& data, const calib::DemS
     calib::EvalRequest r;
     r.experiment = e.id;
     for (auto a = e.composition.begin(); a != e.composition.end(); ++a) {
-      for (auto b = a; b != e.composition.end(); ++b) r.params[calib::canonical_pair(a->first, b->first)] = 0.05;
+      for (auto b = a; b != e.composition.end(); ++b) r.params[data.canonical_pair(a->first, b->first)] = 0.05;
     }
     const std::string where = "data (experiment " + e.id + " as a DEM job)";
     io::SimulateJob sj;
