@@ -15,6 +15,7 @@
 #include "calibrate/report/svg_plot.h"
 #include "calibrate/simulators/dem_simulator.h"
 #include "calibrate/solvers/surrogate.h"
+#include "calibrate/stats/distributions.h"
 
 namespace demcal::report {
 
