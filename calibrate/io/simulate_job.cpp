@@ -44,7 +44,9 @@ InteractionDef parse_interaction(JsonReader& r, const InteractionDef& defaults, 
       const dem::ParamSpec& p = ps[slot];
       if (defaults_only && p.required) continue;  // given per entry
       if ((p.required && !defaults_only) || r.has(p.job_key)) {
-        d[kind].value[slot] = r.in_range(p.job_key, r.number(p.job_key), p.lo, p.hi);
+        const double v = r.number(p.job_key);
+        if (!dem::param_accepts(p, v)) throw InputError(r.field(p.job_key), dem::param_rule(p));
+        d[kind].value[slot] = v;
       }
     }
   }
@@ -71,9 +73,9 @@ void check_interaction(const InteractionDef& d, const std::string& field) {
     const auto& ps = dem::kind_params(kind);
     for (size_t slot = 0; slot < ps.size(); ++slot) {
       const double v = d[kind].value[slot];
-      if (!(v >= ps[slot].lo && v <= ps[slot].hi)) {
+      if (!dem::param_accepts(ps[slot], v)) {
         std::ostringstream rule;
-        rule << "must lie in [" << ps[slot].lo << ", " << ps[slot].hi << "] (got " << v << ")";
+        rule << dem::param_rule(ps[slot]) << " (got " << v << ")";
         throw InputError(field + "." + ps[slot].job_key, rule.str());
       }
     }
@@ -663,11 +665,7 @@ int set_parameter(SimulateJob& job, const std::string& path, double value) {
   if (p.leaf == "model") throw InputError(path, "takes a sub-model name: " + row_names(p.kind));
   const int slot = dem::param_slot(p.kind, p.leaf);
   const dem::ParamSpec& spec = dem::kind_params(p.kind)[slot];
-  if (!(value >= spec.lo && value <= spec.hi)) {
-    std::ostringstream rule;
-    rule << "must lie in [" << spec.lo << ", " << spec.hi << "]";
-    throw InputError(path, rule.str());
-  }
+  if (!dem::param_accepts(spec, value)) throw InputError(path, dem::param_rule(spec));
   return for_each_entry(job, p, [&](dem::InteractionDef& d) { d[p.kind].value[slot] = value; });
 }
 

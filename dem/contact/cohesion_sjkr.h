@@ -21,11 +21,24 @@
 //   ∫₀^δ A_pair = π δ² (12 r_i r_j − 4 (r_i + r_j) δ + δ²) / (12 (r_i + r_j − δ)),
 //   ∫₀^δ A_wall = π (r δ² − δ³/3).
 //
-// Departure from LIGGGHTS: none in the force. The Coulomb and rolling limits keep using the
-// elastic Hertz force F_n^s (model.h), which LIGGGHTS' default `tangential_reduce off` also
-// leaves unreduced by cohesion; since at rest F_n^s balances load plus cohesion, cohesion raises
-// the friction a contact can hold, as adhesion does in JKR-based models.
+// The Coulomb limit, switch `tangential_reduce` (LIGGGHTS' keyword of the same name; its source
+// does `if(tangentialReduce_) sidata.Fn += Fn_coh;` in cohesion_model_sjkr.h before the
+// tangential model caps at xmu·|Fn|):
+//   0 (default, LIGGGHTS' default `off`): the limit is μ_s F_n^s, the elastic Hertz force. At
+//     rest F_n^s balances load plus cohesion, so the contact holds μ_s (N + F_coh): cohesion
+//     raises the friction it can hold, as adhesion does in JKR-based models.
+//   1 (`on`): the limit is μ_s max(0, F_n^s − F_coh); at rest that is μ_s N, the friction of the
+//     load alone. (LIGGGHTS' one-line description of the keyword reads the other way round; the
+//     source line above is what runs.)
+// The rolling limits take F_n^s in both cases, as LIGGGHTS' cdt (kn δ) does.
+//
+// Departures from LIGGGHTS: none in the force. The reduced limit starts from the elastic force,
+// as demcal's Coulomb limit does everywhere (paper Eq. 3), where LIGGGHTS starts from the damped
+// one, and a net pull leaves no friction (max(0, ·)) where LIGGGHTS' |Fn| lets it grow with the
+// pull.
 #pragma once
+
+#include <algorithm>
 
 #include "dem/contact/geometry.h"
 #include "dem/contact/submodel.h"
@@ -55,20 +68,35 @@ inline double cohesion_sjkr_energy(double k, double r_i, double r_j, double delt
          (12.0 * (s - delta));
 }
 
-/// Table row: parameter k; constants k[0] = k. Off at k = 0 (skipped, so the result stays
-/// bit-identical to a law without cohesion).
+/// The normal force the Coulomb limit of the tangential force takes, from the elastic Hertz
+/// force F_s and the cohesive force F_coh: F_s when `reduce` is 0, max(0, F_s − F_coh) when it
+/// is 1 (unit: N). Branch-free; with reduce = 0 it returns F_s bit for bit (F_s ≥ 0).
+DEMCAL_KERNEL double sjkr_coulomb_input(double reduce, double F_s, double F_coh) {
+  return std::max(0.0, F_s - reduce * F_coh);
+}
+
+/// Table row: parameters k and tangential_reduce (a switch); constants k[0] = k, k[1] = the
+/// switch (0 or 1). Off at k = 0 (skipped, so the result stays bit-identical to a law without
+/// cohesion, whatever the switch says).
 struct CohesionSjkr {
   static constexpr SubModelInfo kInfo{
-      "sjkr", Kind::kCohesion, 1,
-      {{{"k", "cohesion_energy_density_j_m3", "J/m^3", 0.0, 1e9, 0.0, "cohesion energy density"}}},
+      "sjkr", Kind::kCohesion, 2,
+      {{{"k", "cohesion_energy_density_j_m3", "J/m^3", 0.0, 1e9, 0.0, "cohesion energy density"},
+        {"tangential_reduce", "cohesion_tangential_reduce", "", 0.0, 1.0, 0.0,
+         "1: Coulomb limit mu_s (F_n - F_coh) (LIGGGHTS tangential_reduce on); 0: mu_s F_n", false, true}}},
       "F_coh = k A while in contact, A the intersection area of the two sphere surfaces", "cohesion"};
   static constexpr bool kAlwaysOn = false;
   static bool active(const ParamValues& p) { return p("k") > 0.0; }
   static void build(const ParamValues& p, const MaterialDef&, const MaterialDef&, KindConstants& c) {
     c.k[0] = p("k");
+    c.k[1] = p("tangential_reduce");
   }
   [[gnu::always_inline]] static double force(const KindConstants& c, const ContactGeometry& g) {
     return cohesion_sjkr(c.k[0], g.r_i, g.r_j, g.delta);
+  }
+  /// The Coulomb limit's normal force from the elastic force F_s and this row's F_coh (unit: N).
+  [[gnu::always_inline]] static double coulomb_input(const KindConstants& c, double F_s, double F_coh) {
+    return sjkr_coulomb_input(c.k[1], F_s, F_coh);
   }
   static double energy(const KindConstants& c, double r_i, double r_j, double delta) {
     return cohesion_sjkr_energy(c.k[0], r_i, r_j, delta);

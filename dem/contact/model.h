@@ -2,7 +2,8 @@
 // (dem/contact/table.h), composed in one place.
 //
 // Order: normal (Hertz) → normal damping (EDEM) → cohesion (sjkr; skipped when off) → Coulomb
-// limit input (the elastic normal force, paper Eq. 3) → tangential (Mindlin with history, damped
+// limit input (the elastic normal force, paper Eq. 3, less the cohesive force where the cohesion
+// row's tangential_reduce asks for it) → tangential (Mindlin with history, damped
 // with the damping kind's β) → rolling (the interaction's row: cdt, epsd, …; skipped when off).
 // Twisting resistance is not modelled (none of the paper's models has it). Every kernel is a
 // stateless inline function over plain structs, so the verification checks call exactly what
@@ -26,13 +27,17 @@ inline ContactResult compute_contact(const ContactConstants& c, const ContactGeo
     gamma_n = decltype(row)::coefficient(c[Kind::kDamping], hn.S_n, g.m_star);
   });
   double F_n = hn.F - gamma_n * v_n;  // unclipped, see damping_edem.h
+  double F_coulomb = hn.F;            // the Coulomb limit's normal force (paper Eq. 3)
   // Skipped, not multiplied by zero, when off: the result stays bit-identical to no cohesion.
-  visit_model<CohesionModels>(c[Kind::kCohesion].model,
-                              [&](auto row) { F_n -= decltype(row)::force(c[Kind::kCohesion], g); });
+  visit_model<CohesionModels>(c[Kind::kCohesion].model, [&](auto row) {
+    const double F_coh = decltype(row)::force(c[Kind::kCohesion], g);
+    F_n -= F_coh;
+    F_coulomb = decltype(row)::coulomb_input(c[Kind::kCohesion], hn.F, F_coh);
+  });
 
   Vec3 F_t = Vec3::Zero();
   visit_model<TangentialModels>(c[Kind::kTangential].model, [&](auto row) {
-    F_t = decltype(row)::force(c[Kind::kTangential], c[Kind::kDamping].k[0], hn.F, g, h.delta_t, dt);
+    F_t = decltype(row)::force(c[Kind::kTangential], c[Kind::kDamping].k[0], F_coulomb, g, h.delta_t, dt);
   });
 
   RollingTorques roll;

@@ -48,7 +48,13 @@ struct ParamSpec {
   double fallback = 0;       ///< value when a job does not give it (unit: the parameter's)
   const char* meaning = "";
   bool required = false;     ///< every interaction entry of a job must give it
+  bool on_off = false;       ///< a switch: only 0 (off) and 1 (on) are accepted
 };
+
+/// Whether `value` is accepted for `p`: within [lo, hi], and 0 or 1 for a switch.
+bool param_accepts(const ParamSpec& p, double value);
+/// The rule a refused value breaks: "must lie in [lo, hi]" or "must be 0 or 1".
+std::string param_rule(const ParamSpec& p);
 
 struct SubModelInfo {
   const char* name = "";

@@ -1,6 +1,7 @@
 #include "dem/contact/table.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "dem/material.h"
@@ -87,6 +88,18 @@ bool row_uses(Kind kind, int model, const std::string& param) {
     if (param == info.params[p].name) return true;
   }
   return false;
+}
+
+bool param_accepts(const ParamSpec& p, double value) {
+  if (p.on_off) return value == 0.0 || value == 1.0;
+  return value >= p.lo && value <= p.hi;
+}
+
+std::string param_rule(const ParamSpec& p) {
+  if (p.on_off) return "must be 0 or 1";
+  std::ostringstream rule;
+  rule << "must lie in [" << p.lo << ", " << p.hi << "]";
+  return rule.str();
 }
 
 double ParamValues::operator()(const char* name) const {

@@ -1,6 +1,7 @@
 // Cohesion (sjkr, dem/contact/cohesion_sjkr.h) checks: static equilibria against the force
-// balance solved here by bisection, energy conservation with the cohesion potential, and k = 0
-// against the contact law without cohesion.
+// balance solved here by bisection, energy conservation with the cohesion potential, the Coulomb
+// limit with and without the cohesive force (tangential_reduce), and k = 0 against the contact
+// law without cohesion.
 //
 // The sphere is the JKU one of the rolling checks (R 5 mm, E 40 MPa, ν 0.49, ρ 1056 kg/m³), on a
 // rigid floor or against an equal sphere. The k values make the cohesive pull comparable to the
@@ -107,6 +108,57 @@ void pair_rest(std::vector<CheckResult>& out, const std::string& name, double k)
                            "no external force: the pair comes to rest"));
 }
 
+/// The Coulomb limit on an incline (gravity tilted by θ over the floor): a sphere held by
+/// cohesion, its spin frozen by a 10⁶ times larger moment of inertia so that it slides instead of
+/// rolling (rolling friction off). At rest on the incline the elastic force F_n^s balances the
+/// load N = m g cos θ plus F_coh(δ), δ solving (4/3) E* √R δ^{3/2} = N + k π (2Rδ − δ²). The limit
+/// is μ_s F_n^s = μ_s (N + F_coh) with tangential_reduce 0, μ_s N with 1. A held sphere moves by
+/// no more than its tangential spring's stretch (m g sin θ / S_t ≈ 0.3 µm here; sliding would take
+/// it ½ a t² ≈ 10 mm in 0.2 s); a sliding one accelerates at a = g sin θ − μ_s F_limit / m, and
+/// since the sphere starts at its normal equilibrium and the cap acts on the total tangential
+/// force, a is exact but for the frozen spin (ω̇ r / a ≈ 1e-6): the contract's 0.5 % is ample.
+/// e = 0.1 keeps the tangential overshoot of the first load below the limit (peak 1.13× the
+/// static load), so a held sphere does not slip even once.
+void coulomb_incline(std::vector<CheckResult>& out, const std::string& name, double k, double reduce,
+                     double tan_theta) {
+  constexpr double kMu = 0.3;
+  const double theta = std::atan(tan_theta);
+  const double m = sphere_mass(kR, kJku.rho);
+  const double N = m * kG * std::cos(theta);
+  const double c = 4.0 / 3.0 * E_star_wall(kJku) * std::sqrt(kR);
+  auto f = [&](double d) { return c * d * std::sqrt(d) - N - k * kPi * (2.0 * kR * d - d * d); };
+  const double delta = bisect(f, 0.0, bracket_above(f, std::pow(N / c, 2.0 / 3.0)));
+  const double F_coh = k * kPi * (2.0 * kR * delta - delta * delta);
+  const double F_limit = kMu * (reduce == 0.0 ? N + F_coh : N);
+  const double F_down = m * kG * std::sin(theta);
+
+  InteractionDef d = damped(k, 0.1);
+  d.set("tangential.mu_s", kMu);
+  d.set("cohesion.tangential_reduce", reduce);
+  World w(test_world(kJku, d, {floor_plane()}, 0.2, Vec3(kG * std::sin(theta), 0, -kG * std::cos(theta))));
+  BodyDef b = sphere_body(0, kR, kJku.rho, Vec3(0, 0, kR - delta));
+  b.inertia *= 1e6;  // spin frozen: the sphere slides
+  w.add_body(b);
+  w.finalize();
+  std::ostringstream src;
+  src << "tan(theta) = " << tan_theta << ", mu_s = " << kMu << ", k = " << k << " J/m^3, tangential_reduce "
+      << reduce << ": limit mu_s " << (reduce == 0.0 ? "(N + F_coh)" : "N") << " = " << F_limit / F_down
+      << " x the slope load";
+  if (F_limit > F_down) {
+    w.run(kSettleS);
+    out.push_back(make_check(name, "distance moved along the slope in 0.2 s (m)", 0.0, w.position(0).x(), 0, 1e-5,
+                             src.str() + ": the sphere holds"));
+    return;
+  }
+  constexpr double kT1 = 0.05, kT2 = 0.2;  // (unit: s) after the spring's first loading
+  w.run(kT1);
+  const double v1 = w.velocity(0).x(), t1 = w.time();
+  w.run(kT2 - kT1);
+  const double a = (w.velocity(0).x() - v1) / (w.time() - t1);
+  out.push_back(make_check(name, "sliding acceleration along the slope (m/s^2)", (F_down - F_limit) / m, a, 0.005, 0,
+                           src.str() + ": a = g sin(theta) - F_limit / m"));
+}
+
 /// Undamped, frictionless: a sphere held against the floor (no gravity) or against another
 /// sphere by cohesion oscillates in the well; kinetic + Hertz + cohesion energy is conserved up
 /// to the integrator's O(dt²) error, relative to the kinetic energy exchanged. At dt = 0.05 T_R
@@ -204,6 +256,12 @@ std::vector<CheckResult> cohesion_checks() {
   pair_rest(out, "cohesion_pair_k5e5", 5e5);
   energy_check(out, "cohesion_energy_wall", false, 5e5);
   energy_check(out, "cohesion_energy_pair", true, 5e5);
+  // tan θ = 0.4 lies between μ_s N and μ_s (N + F_coh) per unit weight: held with the cohesive
+  // force in the limit, sliding without; 0.8 exceeds both, 0.25 neither.
+  coulomb_incline(out, "cohesion_coulomb_full_holds", 1e5, 0.0, 0.4);
+  coulomb_incline(out, "cohesion_coulomb_full_slides", 1e5, 0.0, 0.8);
+  coulomb_incline(out, "cohesion_coulomb_reduced_slides", 1e5, 1.0, 0.4);
+  coulomb_incline(out, "cohesion_coulomb_reduced_holds", 1e5, 1.0, 0.25);
   wall_rest(out, "cohesion_off_wall", 0.0);
   off_is_identical(out);
   return out;

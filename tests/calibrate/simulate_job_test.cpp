@@ -133,6 +133,31 @@ TEST(SimulateJob, CohesionEnergyDensityIsOptionalAndNonNegative) {
   EXPECT_EQ(field_of(d), "interactions.walls[1].cohesion_energy_density_j_m3");
 }
 
+TEST(SimulateJob, CohesionTangentialReduceIsASwitch) {
+  // The sjkr row's switch (docs/contact_models.md, "Cohesion"): 0 by default, 1 taken, anything
+  // else refused with the field and the rule, in a job file and through a parameter path.
+  json d = sphere_job();
+  d["interactions"]["pairs"][2]["cohesion_tangential_reduce"] = 1;  // S–S
+  SimulateJob job = parse_simulate_job(d);
+  EXPECT_EQ(get_parameter(job, "interactions.S-S.cohesion.tangential_reduce"), 1.0);
+  EXPECT_EQ(get_parameter(job, "interactions.S-aluminum.cohesion.tangential_reduce"), 0.0);
+  d["interactions"]["pairs"][2]["cohesion_tangential_reduce"] = 0.5;
+  EXPECT_EQ(field_of(d), "interactions.pairs[2].cohesion_tangential_reduce");
+  try {
+    set_parameter(job, "interactions.S-aluminum.cohesion.tangential_reduce", 0.5);
+    ADD_FAILURE() << "0.5 was accepted for a switch";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field, "interactions.S-aluminum.cohesion.tangential_reduce");
+    EXPECT_EQ(e.rule, "must be 0 or 1");
+  }
+  EXPECT_EQ(set_parameter(job, "interactions.S-aluminum.cohesion.tangential_reduce", 1.0), 1);
+  for (const json& w : encode_simulate_job(job)["interactions"]["walls"]) {
+    if (w["species"] == "S" && w["material"] == "aluminum") {
+      EXPECT_EQ(w["cohesion_tangential_reduce"], 1.0);
+    }
+  }
+}
+
 TEST(SimulateJob, OverridesParseJsonValues) {
   json d = sphere_job();
   apply_override(d, "seed=7");
@@ -257,7 +282,7 @@ TEST(SimulateJobEncoding, EveryPhysicsInputChangesTheKey) {
         const std::string path = "interactions." + entry + "." + dem::kind_name(kind) + "." + p.name;
         differs(path, [&](SimulateJob& j) {
           const double v = get_parameter(j, path);
-          set_parameter(j, path, v < p.hi ? std::min(p.hi, v + 0.5 * (p.hi - v)) : p.lo);
+          set_parameter(j, path, p.on_off ? 1.0 - v : v < p.hi ? std::min(p.hi, v + 0.5 * (p.hi - v)) : p.lo);
         });
       }
     }
