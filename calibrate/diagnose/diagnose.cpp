@@ -391,11 +391,12 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
   if (s.replicates < 2) throw InputError("replicates", "must be at least 2 (the simulation noise is estimated from them)");
   std::vector<Effect> candidates;
   if (s.candidates.empty()) {
-    candidates = effects_for(data.raw, s.rolling_model);
+    candidates = effects_for(data.raw, s.rolling_model, s.stiffness_scale);
   } else {
     for (size_t i = 0; i < s.candidates.size(); ++i) {
       candidates.push_back(
-          find_effect(data.raw, s.candidates[i], "candidates[" + std::to_string(i) + "]", s.rolling_model));
+          find_effect(data.raw, s.candidates[i], "candidates[" + std::to_string(i) + "]", s.rolling_model,
+                      s.stiffness_scale));
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -503,7 +504,7 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
   if (out.misfit && !out.ranking.empty() && out.ranking[0].identifiable &&
       out.ranking[0].delta_bic <= -s.min_delta_bic) {
     const CandidateResult& best = out.ranking[0];
-    const Effect eff = find_effect(data.raw, best.effect, "effect", s.rolling_model);
+    const Effect eff = find_effect(data.raw, best.effect, "effect", s.rolling_model, s.stiffness_scale);
     const Space sp = space_of(eff);
     std::vector<Point>& pts = model_points[eff.name];
     Eigen::VectorXd x(2);

@@ -42,6 +42,7 @@ struct DiagnoseSettings {
   double step = 0.04;                  ///< its finite-difference step (unit: dimensionless)
   std::vector<std::string> candidates; ///< effect names (empty: every effect that applies)
   std::string rolling_model = "cdt";   ///< the declared model's rolling row (its alternatives are candidates)
+  double stiffness_scale = 1.0;        ///< the runs' stiffness scale (the stiffness effect is absent there) (unit: dimensionless)
   int replicates = 2;                  ///< packing seeds per point
   double significance = 0.05;          ///< α of the χ² test and of the per-observable check
   double confidence = 0.95;            ///< level of the parameter intervals

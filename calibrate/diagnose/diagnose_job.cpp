@@ -84,6 +84,7 @@ DiagnoseJob parse_diagnose_job(const json& doc, const std::string& base_dir) {
   s.max_iterations = static_cast<int>(it);
   if (const json* d = top.optional_value("dem")) job.dem = parse_dem_settings(*d);
   s.rolling_model = job.dem.rolling_model;
+  s.stiffness_scale = job.dem.stiffness_scale;
   if (job.dem.count_scale < 1.0) {
     for (const std::string& o : s.observables) {
       if (o == "pile_height" || o == "pile_diameter") {
@@ -104,7 +105,7 @@ calib::MeasuredDataSet load_diagnose_data(const DiagnoseJob& job) {
   for (size_t k = 0; k < job.settings.held_out.size(); ++k) data.experiment(job.settings.held_out[k]);
   for (size_t k = 0; k < job.settings.candidates.size(); ++k) {
     calib::find_effect(data.raw, job.settings.candidates[k], "candidates[" + std::to_string(k) + "]",
-                       job.settings.rolling_model);
+                       job.settings.rolling_model, job.settings.stiffness_scale);
   }
   return data;
 }
@@ -149,7 +150,8 @@ SynthJob parse_synth_job(const json& doc, const std::string& base_dir) {
   const json skeleton = synth_skeleton(job);
   calib::parse_measured_data(skeleton, "synth");
   if (!job.hidden_effect.empty()) {
-    const calib::Effect e = calib::find_effect(skeleton, job.hidden_effect, "hidden.effect", job.dem.rolling_model);
+    const calib::Effect e =
+        calib::find_effect(skeleton, job.hidden_effect, "hidden.effect", job.dem.rolling_model, job.dem.stiffness_scale);
     if (!e.is_switch() && (job.hidden_value < e.lo || job.hidden_value > e.hi)) {
       throw InputError("hidden.value", "must lie within the effect's bounds [" + std::to_string(e.lo) + ", " +
                                            std::to_string(e.hi) + "]");

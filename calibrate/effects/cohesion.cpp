@@ -2,7 +2,6 @@
 // (liquid bridges between kernels); seed-wall contacts keep the declared, cohesion-free law, so
 // that a cohesive pile is not carried up by the lifted tube.
 #include "calibrate/effects/effect.h"
-#include "calibrate/io/simulate_job.h"
 
 namespace demcal::calib {
 
@@ -17,14 +16,7 @@ std::vector<Effect> cohesion_effects(const EffectContext&) {
   e.hi = 1e5;
   e.step = 1e4;
   e.verification = "cohesion";
-  e.apply = [](io::SimulateJob& job, double k) {
-    const std::vector<std::string> names = job.species_names();
-    for (size_t a = 0; a < names.size(); ++a) {  // each pair once: the table is symmetric
-      for (size_t b = a; b < names.size(); ++b) {
-        io::set_parameter(job, "interactions." + names[a] + "-" + names[b] + ".cohesion.k", k);
-      }
-    }
-  };
+  e.apply = [](io::SimulateJob& job, double k) { set_on_seed_pairs(job, "cohesion.k", k); };
   return {e};
 }
 

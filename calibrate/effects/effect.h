@@ -37,32 +37,48 @@ struct Effect {
 };
 
 /// What the effects of a data set are measured against: the data set (raw interchange
-/// document) and the declared model's rolling row.
+/// document), the declared model's rolling row and the stiffness scale its runs use.
 struct EffectContext {
   const nlohmann::json& data;
   std::string rolling_model = "cdt";
+  double stiffness_scale = 1.0;  ///< the runs' factor on the seeds' shear modulus (unit: dimensionless)
 };
 
 /// Makes the instances of one kind of effect for a data set: none, one, or one per container
 /// material (or per alternative row of the contact table).
 using EffectFactory = std::vector<Effect> (*)(const EffectContext& context);
 
-/// Every effect that applies to the data set, in registry order.
-std::vector<Effect> effects_for(const nlohmann::json& data, const std::string& rolling_model = "cdt");
+/// Every effect that applies to the data set, in registry order. `stiffness_scale` is the one
+/// the runs use (DemSettings::stiffness_scale): the stiffness effect is absent there.
+std::vector<Effect> effects_for(const nlohmann::json& data, const std::string& rolling_model = "cdt",
+                                double stiffness_scale = 1.0);
 /// The named effect; throws InputError{field, ...} listing the known names.
 Effect find_effect(const nlohmann::json& data, const std::string& name, const std::string& field = "effect",
-                   const std::string& rolling_model = "cdt");
+                   const std::string& rolling_model = "cdt", double stiffness_scale = 1.0);
 
-/// Helpers for effect files: the materials of the data set's containers, and the declared
-/// seed-wall value `key` ("static_friction", "rolling_friction") of one material.
+// --- helpers for effect files (common.cpp) ------------------------------------------------------
+
+/// The materials of the data set's containers.
 std::set<std::string> container_materials(const nlohmann::json& data);
-double declared_wall_value(const nlohmann::json& data, const std::string& material, const std::string& key,
-                           double fallback);
+/// The declared value `key` ("static_friction", "restitution", …) of the data set's interaction
+/// entry `entry` ("maize-maize", "maize-aluminum"); `fallback` when it gives no number.
+double declared_value(const nlohmann::json& data, const std::string& entry, const std::string& key,
+                      double fallback);
+/// Sets the contact parameter `kind_dot_param` ("tangential.mu_s") on every seed-seed pair of
+/// the job, each pair once (the table is symmetric); the seeds' wall entries keep theirs.
+void set_on_seed_pairs(io::SimulateJob& job, const std::string& kind_dot_param, double value);
+/// One effect that sets `path` (e.g. "damping.restitution") on every seed-seed pair: parameter
+/// "<key>_seeds" unless `pattern` names one, absent at the declared maize-maize `key` (else
+/// `fallback`); name, description, bounds (widened to hold the declared value), step and checks
+/// from `pattern`.
+Effect seed_pair_effect(const nlohmann::json& data, const std::string& key, const std::string& path, double fallback,
+                        const Effect& pattern);
 /// One effect per container material that sets the seeds' wall value `key` on that material's
 /// walls and plate through the parameter path interactions.*-<material>.<path> (`path` e.g.
 /// "tangential.mu_s"): named "<pattern.name>:<material>", parameter "<key>_<material>", absent
-/// at the declared value (else `fallback`); bounds, step and checks from `pattern`; `words`
-/// starts the description ("sliding friction of seeds on ").
+/// at the declared maize-<material> value (else `fallback`); bounds (widened to hold the
+/// declared value), step and checks from `pattern`; `words` starts the description ("sliding
+/// friction of seeds on ").
 std::vector<Effect> per_wall_material(const nlohmann::json& data, const std::string& key, const std::string& path,
                                       double fallback, const Effect& pattern, const std::string& words);
 

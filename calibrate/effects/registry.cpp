@@ -13,7 +13,7 @@ std::vector<Effect> size_width_effects(const EffectContext& context);
 namespace {
 
 constexpr EffectFactory kRegistry[] = {
-    cohesion_effects,       // moisture: simplified JKR surface energy between seeds and on walls
+    cohesion_effects,       // moisture: simplified JKR surface energy between seeds
     wall_friction_effects,  // sliding friction of seeds on one container material
     wall_rolling_effects,   // rolling friction of seeds on one container material
     rolling_model_effects,  // another rolling row of the contact table in place of the declared one
@@ -22,8 +22,8 @@ constexpr EffectFactory kRegistry[] = {
 
 }  // namespace
 
-std::vector<Effect> effects_for(const nlohmann::json& data, const std::string& rolling_model) {
-  const EffectContext context{data, rolling_model};
+std::vector<Effect> effects_for(const nlohmann::json& data, const std::string& rolling_model, double stiffness_scale) {
+  const EffectContext context{data, rolling_model, stiffness_scale};
   std::vector<Effect> out;
   for (EffectFactory f : kRegistry) {
     for (Effect& e : f(context)) out.push_back(std::move(e));
@@ -32,9 +32,9 @@ std::vector<Effect> effects_for(const nlohmann::json& data, const std::string& r
 }
 
 Effect find_effect(const nlohmann::json& data, const std::string& name, const std::string& field,
-                   const std::string& rolling_model) {
+                   const std::string& rolling_model, double stiffness_scale) {
   std::string known;
-  for (Effect& e : effects_for(data, rolling_model)) {
+  for (Effect& e : effects_for(data, rolling_model, stiffness_scale)) {
     if (e.name == name) return e;
     known += (known.empty() ? "" : ", ") + e.name;
   }

@@ -179,7 +179,7 @@ DemSimulator::DemSimulator(const MeasuredDataSet& data, DemSettings settings, Ev
     : data_(data), settings_(std::move(settings)), cache_(cache), stop_(stop) {
   io::model_index_or_throw(dem::Kind::kRolling, settings_.rolling_model, "dem.rolling_model");
   for (const Experiment& e : data_.experiments) base_.emplace(e.id, experiment_job(data_.raw, e, settings_));
-  effects_ = effects_for(data_.raw, settings_.rolling_model);
+  effects_ = effects_for(data_.raw, settings_.rolling_model, settings_.stiffness_scale);
 }
 
 json DemSimulator::protocols() const {
