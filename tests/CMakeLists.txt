@@ -75,3 +75,6 @@ set_tests_properties(fuzz.smoke PROPERTIES LABELS fuzz TIMEOUT 600 ENVIRONMENT "
 
 # Numerical faults inside a run (NaN, a body leaving the domain, an energy blow-up) end it.
 demcal_test(numerical_fault_test unit calibrate/numerical_fault_test.cpp)
+
+# The structural candidate effects of the closing loop: fields, ranges and small DEM cases.
+demcal_test(effects_test unit calibrate/effects_test.cpp)
