@@ -1,10 +1,10 @@
 // Clump resolution: the number of sub-spheres of one multi-sphere seed shape (dem/shapes/maize.h),
-// one effect per such shape of the data set (`clump_spheres:horse_tooth`,
-// `clump_spheres:spherical_cone`). The templates keep the seeds' measured dimensions whatever the
-// count — the horse-tooth's spheres have radius T/2 and centres inside the trapezoid, the
-// spherical cone's end spheres are its hemispheres — so the count changes the surface between
-// them: few spheres leave deep grooves (a bumpy seed that interlocks and resists rolling), many
-// make the analytic solid's smooth flanks.
+// one effect per such shape that some measured pile of the data set holds
+// (`clump_spheres:horse_tooth`, `clump_spheres:spherical_cone`). The templates keep the seeds'
+// measured dimensions whatever the count — the horse-tooth's spheres have radius T/2 and centres
+// inside the trapezoid, the spherical cone's end spheres are its hemispheres — so the count
+// changes the surface between them: few spheres leave deep grooves (a bumpy seed that
+// interlocks and resists rolling), many make the analytic solid's smooth flanks.
 //
 // Ranges: horse-tooth 8–22 (the paper's 11), spherical cone 2–9 (the paper's 3; 2 is the two
 // hemispheres alone). Over them the union's bounding box (principal frame) stays within 1 % of
@@ -22,6 +22,22 @@
 
 namespace demcal::calib {
 
+namespace {
+
+/// Whether some measured experiment of the data set has seeds of `shape` (an effect on a shape
+/// that no pile holds would have no signature).
+bool in_some_pile(const nlohmann::json& data, const std::string& shape) {
+  if (!data.contains("measured") || !data["measured"].is_array()) return false;
+  for (const nlohmann::json& m : data["measured"]) {
+    if (m.is_object() && m.contains("composition") && m["composition"].is_object() && m["composition"].contains(shape)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 std::vector<Effect> clump_resolution_effects(const EffectContext& context) {
   struct Range {
     const char* shape;
@@ -31,7 +47,7 @@ std::vector<Effect> clump_resolution_effects(const EffectContext& context) {
   std::vector<Effect> out;
   if (!context.data.contains("shapes") || !context.data["shapes"].is_object()) return out;
   for (const Range& r : kRanges) {
-    if (!context.data["shapes"].contains(r.shape)) continue;
+    if (!context.data["shapes"].contains(r.shape) || !in_some_pile(context.data, r.shape)) continue;
     const std::string shape = r.shape;
     Effect e;
     e.name = "clump_spheres:" + shape;

@@ -161,6 +161,19 @@ TEST(StructuralEffects, RangesAreThePhysicalOnesAndHoldTheDeclaredValue) {
   EXPECT_EQ(find_effect(paper().raw, "stiffness_scale", "effect", "cdt", 0.001).lo, 0.001);
 }
 
+TEST(StructuralEffects, AClumpEffectOnlyForAShapeSomePileHolds) {
+  // The synthetic sets (examples/diagnose) pile spheres and spherical cones only.
+  std::ifstream in("examples/diagnose/data-none.json");
+  std::set<std::string> names;
+  for (const Effect& e : effects_for(json::parse(in), "cdt", kStiffness)) names.insert(e.name);
+  EXPECT_TRUE(names.count("clump_spheres:spherical_cone"));
+  EXPECT_FALSE(names.count("clump_spheres:horse_tooth"));
+  for (const std::string name : {"seed_friction", "seed_restitution", "wall_restitution:aluminum",
+                                 "wall_cohesion:organic_glass", "stiffness_scale"}) {
+    EXPECT_TRUE(names.count(name)) << name;
+  }
+}
+
 TEST(StructuralEffects, EachChangesExactlyItsFields) {
   for (const Expectation& x : expectations()) {
     const Effect e = effect(x.effect);
