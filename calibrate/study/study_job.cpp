@@ -72,9 +72,10 @@ StudyTermSpec parse_term(const json& j, const std::string& field) {
 /// ("*" for every pair it does not name).
 calib::ParamValues base_coefficients(const json& raw, const std::map<std::string, double>& given) {
   double all = rolling_mu_r().fallback;
-  const json* seeds = raw.contains("interactions") && raw["interactions"].is_object() &&
-                              raw["interactions"].contains("maize-maize")
-                          ? &raw["interactions"]["maize-maize"]
+  const std::string entry = calib::seed_entry(raw, "");
+  const json* seeds = raw.contains("interactions") && raw["interactions"].is_object() && !entry.empty() &&
+                              raw["interactions"].contains(entry)
+                          ? &raw["interactions"][entry]
                           : nullptr;
   if (seeds && seeds->is_object() && seeds->contains("rolling_friction") && (*seeds)["rolling_friction"].is_number()) {
     all = (*seeds)["rolling_friction"].get<double>();
@@ -279,7 +280,7 @@ calib::MeasuredDataSet load_study_data(StudyJob& job) {
   const calib::DemSimulator sim(data, job.dem, nullptr);  // builds every experiment's job: no run
   s.terms.clear();
   if (job.term_specs.empty()) {
-    for (const calib::Effect& e : calib::effects_for(data.raw, job.dem.rolling_model)) {
+    for (const calib::Effect& e : calib::effects_for(data.raw, job.dem.rolling_model, job.dem.stiffness_scale)) {
       s.terms.push_back(effect_term(e, {}, "terms"));
     }
   }
@@ -288,7 +289,7 @@ calib::MeasuredDataSet load_study_data(StudyJob& job) {
     const std::string field = at("terms", k);
     calib::StudyTerm t = spec.effect.empty()
                              ? parameter_term(sim, s, spec, field)
-                             : effect_term(calib::find_effect(data.raw, spec.effect, field + ".effect", job.dem.rolling_model),
+                             : effect_term(calib::find_effect(data.raw, spec.effect, field + ".effect", job.dem.rolling_model, job.dem.stiffness_scale),
                                            spec, field);
     std::sort(t.values.begin(), t.values.end());
     for (const calib::StudyTerm& other : s.terms) {

@@ -247,7 +247,7 @@ TEST(StudyJob, DefaultsComeFromTheRegistryAndTheDataSet) {
   for (const std::string& p : calib::pair_names()) {
     EXPECT_EQ(s.coefficients.at(p), data["calibration_results"]["detailed"][p].get<double>()) << p;
   }
-  const std::vector<calib::Effect> effects = calib::effects_for(set.raw, "cdt");
+  const std::vector<calib::Effect> effects = calib::effects_for(set.raw, "cdt", job.dem.stiffness_scale);
   ASSERT_EQ(s.terms.size(), effects.size());
   for (size_t k = 0; k < effects.size(); ++k) {
     EXPECT_EQ(s.terms[k].name, effects[k].name);
