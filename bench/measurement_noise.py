@@ -7,6 +7,8 @@ runs made before the N-view estimator count too. Per experiment, over the K pack
     (angle) and of the cone angle atan(2H/D);
   - azimuth noise of a two-view reading: within one pile the 8 orthogonal view pairs
     (k, k + 8) give 8 two-view readings; their std, pooled over the piles;
+  - the std over packings of the paired difference two-view minus 16-view: the part of a
+    two-view reading that the 16 views average away;
   - packing noise: the std of the 16-view angle over packings (its own azimuth residue is
     the azimuth noise / sqrt(8) at most, and is subtracted in quadrature).
 usage: measurement_noise.py OUT K DEMCAL
@@ -19,7 +21,7 @@ import sys
 
 out, k, demcal = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 print("| experiment | packings | 16-view angle (deg) | std 2-view (deg) | std 16-view (deg) | std cone (deg) "
-      "| azimuth std of a 2-view reading (deg) | packing std (deg) | 2-view std predicted √(pack² + az²) (deg) |")
+      "| std of 2-view − 16-view, paired (deg) | azimuth std of a 2-view reading (deg) | packing std (deg) |")
 print("|---|---|---|---|---|---|---|---|---|")
 for exp in ["HT-Al", "SC-Al", "S-Al", "MIX-Al"]:
     two, many, cone, within = [], [], [], []
@@ -36,5 +38,6 @@ for exp in ["HT-Al", "SC-Al", "S-Al", "MIX-Al"]:
     az = math.sqrt(st.mean(within))
     s_n = st.stdev(many)
     pack = math.sqrt(max(0.0, s_n ** 2 - az ** 2 / 8))
+    paired = st.stdev([a - b for a, b in zip(two, many)])
     print(f"| {exp} | {k} | {st.mean(many):.2f} | {st.stdev(two):.2f} | {s_n:.2f} | {st.stdev(cone):.2f} "
-          f"| {az:.2f} | {pack:.2f} | {math.hypot(pack, az):.2f} |")
+          f"| {paired:.2f} | {az:.2f} | {pack:.2f} |")
