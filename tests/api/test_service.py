@@ -21,7 +21,9 @@ from service_harness import Server, load, reference_result, small_calibration, s
 TERMINAL = ("succeeded", "failed", "cancelled")
 
 
-class ServiceTest(unittest.TestCase):
+class ServerCase(unittest.TestCase):
+    """A fresh `demcal serve` on a loopback port in a temporary folder for every test."""
+
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory(prefix="demcal-api-")
         self.server = Server(self.tmp.name).start()
@@ -30,6 +32,8 @@ class ServiceTest(unittest.TestCase):
         self.server.stop()
         self.tmp.cleanup()
 
+
+class ServiceTest(ServerCase):
     def submit(self, doc):
         status, body = self.server.post("/api/v1/jobs", doc)
         self.assertEqual(status, 201, body)
@@ -167,16 +171,8 @@ def tiny_study():
     return job
 
 
-class StudyTest(unittest.TestCase):
+class StudyTest(ServerCase):
     """A study job through the service: refused naming the field, capped, run, followed, fetched."""
-
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory(prefix="demcal-api-")
-        self.server = Server(self.tmp.name).start()
-
-    def tearDown(self):
-        self.server.stop()
-        self.tmp.cleanup()
 
     def test_tiny_study_events_result_chart_and_cache(self):
         job = tiny_study()
