@@ -34,6 +34,7 @@ demcal_test(ledger_test unit diagnose/ledger_test.cpp)
 demcal_test(bounded_lsq_test unit diagnose/bounded_lsq_test.cpp)
 demcal_test(response_surface_test unit diagnose/response_surface_test.cpp)
 demcal_test(profile_interval_test unit diagnose/profile_interval_test.cpp)
+demcal_test(loop_test unit diagnose/loop_test.cpp)
 
 # The service: a real `demcal serve` on a loopback port, driven over HTTP (tests/api), and the
 # status page in headless Chromium (tests/browser, driven by playwright-core from npm).

@@ -11,6 +11,7 @@
 #include "calibrate/diagnose/ledger.h"
 #include "calibrate/diagnose/profile_interval.h"
 #include "calibrate/diagnose/response_surface.h"
+#include "calibrate/methods/method.h"
 #include "calibrate/solvers/surrogate.h"
 #include "calibrate/stats/distributions.h"
 #include "dem/errors.h"
@@ -61,22 +62,37 @@ EvaluationLedger make_ledger(const DiagnoseSettings& s, const MeasuredDataSet& d
 class PointRunner {
  public:
   PointRunner(const DiagnoseSettings& s, Simulator& sim, EvaluationLedger& ledger, std::vector<std::string> experiments,
-              std::vector<std::string> pairs, const std::function<void(const DiagnoseProgress&)>& progress)
+              std::vector<std::string> pairs, std::vector<std::string> coefficient_pairs,
+              const std::function<void(const DiagnoseProgress&)>& progress)
       : s_(s), sim_(sim), ledger_(ledger), experiments_(std::move(experiments)), pairs_(std::move(pairs)),
-        progress_(progress) {}
+        coefficient_pairs_(std::move(coefficient_pairs)), progress_(progress) {}
 
-  /// One point: `replicates` runs of every experiment at coefficient mu with `effect` at q.
-  Point eval(double mu, const std::string& effect, double q, const std::string& phase) {
+  /// One point: `replicates` runs of every experiment at the declared coefficients `c` (one per
+  /// entry of `coefficient_pairs`; "all" sets every pair) with `effects` switched on; `model`
+  /// names it in the ledger.
+  Point eval(const Eigen::VectorXd& c, const std::map<std::string, double>& effects, const std::string& phase) {
+    std::string model;
+    for (const auto& [name, value] : effects) model += (model.empty() ? "" : "+") + name;
     std::vector<EvalRequest> batch;
     std::vector<std::string> experiment_of;
     for (const std::string& id : experiments_) {
       for (int r = 0; r < s_.replicates; ++r) {
         EvalRequest req;
         req.experiment = id;
-        for (const std::string& p : pairs_) req.params[p] = mu;
-        req.varied = "all";
+        if (coefficient_pairs_.size() == 1 && coefficient_pairs_[0] == "all") {
+          for (const std::string& p : pairs_) req.params[p] = c[0];
+          req.varied = "all";
+        } else {
+          // A pair no fitted experiment constrains keeps the declared start (held-out
+          // experiments that involve it are predicted with it).
+          for (const std::string& p : pairs_) req.params[p] = s_.start;
+          for (size_t j = 0; j < coefficient_pairs_.size(); ++j) {
+            req.params[coefficient_pairs_[j]] = c[static_cast<Eigen::Index>(j)];
+          }
+          req.varied = "detailed";
+        }
         req.replicate = r;
-        if (!effect.empty()) req.effects[effect] = q;
+        req.effects = effects;
         batch.push_back(std::move(req));
         experiment_of.push_back(id);
       }
@@ -90,7 +106,9 @@ class PointRunner {
                               std::to_string(batch[b].replicate) + " failed: " + obs[b].error);
       }
     }
-    const Point p = ledger_.record(effect, mu, q, experiment_of, obs);
+    const double q = effects.empty() ? 0.0 : effects.begin()->second;
+    const Point p = ledger_.record(model, c[0], q, experiment_of, obs, std::vector<double>(c.data(), c.data() + c.size()),
+                                   effects);
     report(phase);
     return p;
   }
@@ -110,6 +128,7 @@ class PointRunner {
   EvaluationLedger& ledger_;
   std::vector<std::string> experiments_;
   std::vector<std::string> pairs_;  ///< the data set's species pairs
+  std::vector<std::string> coefficient_pairs_;  ///< the declared coefficients' pairs ({"all"}: unified)
   std::function<void(const DiagnoseProgress&)> progress_;
   int done_ = 0, planned_ = 0;
 };
@@ -141,6 +160,7 @@ FitSummary summarize(const EvaluationLedger& ledger, const Eigen::VectorXd& pred
   }
   f.chi2 = f.chi2_fitted + f.chi2_held_out;
   f.p_value = chi2_survival(f.chi2, std::max(1, f.n_fitted + f.n_held_out - k));
+  f.p_fitted = chi2_survival(f.chi2_fitted, std::max(1, f.n_fitted - k));
   f.bic = f.chi2_fitted + k * std::log(static_cast<double>(f.n_fitted));
   return f;
 }
@@ -154,24 +174,70 @@ const Point& best_point(const EvaluationLedger& ledger, const std::vector<Point>
   return pts[best];
 }
 
-/// A point's coordinates: x = (coefficient) or (coefficient, effect parameter); a declared
-/// point has the effect at its absent value `off` (a switch's parameter is 0 off, 1 on).
-Eigen::VectorXd x_of(const Point& p, int dims, double off) {
-  Eigen::VectorXd x(dims);
-  x[0] = p.mu;
-  if (dims > 1) x[1] = p.model.empty() ? off : p.q;
+/// The parameter space of one model: the m declared coefficients, then the parameters of the
+/// effects switched on (a switch's pinned at 1, absent at 0), with their bounds and the start.
+struct Space {
+  int m = 1;
+  std::vector<Effect> effects;
+  Eigen::VectorXd lo, hi, x0;
+  int dims() const { return m + static_cast<int>(effects.size()); }
+  double off(size_t j) const { return effects[j].is_switch() ? 0.0 : effects[j].off; }
+  std::string model() const {
+    std::map<std::string, double> names;  // ordered as PointRunner::eval names a point's model
+    for (const Effect& e : effects) names[e.name] = 0;
+    std::string out;
+    for (const auto& [name, v] : names) out += (out.empty() ? "" : "+") + name;
+    return out;
+  }
+};
+
+/// A point's coordinates in `sp`: its declared coefficients, then each effect's parameter (at
+/// its absent value where the point does not switch it on).
+Eigen::VectorXd x_of(const Point& p, const Space& sp) {
+  Eigen::VectorXd x(sp.dims());
+  for (int j = 0; j < sp.m; ++j) x[j] = p.coefficients.empty() ? p.mu : p.coefficients[static_cast<size_t>(j)];
+  for (size_t j = 0; j < sp.effects.size(); ++j) {
+    const auto it = p.effects.find(sp.effects[j].name);
+    x[sp.m + static_cast<Eigen::Index>(j)] = it == p.effects.end() ? sp.off(j) : it->second;
+  }
   return x;
 }
 
 /// The affine response surface over the points' means.
-AffineSurface affine_of(const std::vector<Point>& pts, int dims, double off) {
+AffineSurface affine_of(const std::vector<Point>& pts, const Space& sp) {
   const Eigen::Index n = static_cast<Eigen::Index>(pts.size());
-  Eigen::MatrixXd X(n, dims), Y(n, pts.front().mean.size());
+  Eigen::MatrixXd X(n, sp.dims()), Y(n, pts.front().mean.size());
   for (Eigen::Index i = 0; i < n; ++i) {
-    X.row(i) = x_of(pts[static_cast<size_t>(i)], dims, off).transpose();
+    X.row(i) = x_of(pts[static_cast<size_t>(i)], sp).transpose();
     Y.row(i) = pts[static_cast<size_t>(i)].mean.transpose();
   }
   return fit_affine(X, Y);
+}
+
+/// The effects of x's effect part, as PointRunner::eval takes them.
+std::map<std::string, double> effects_at(const Space& sp, const Eigen::VectorXd& x) {
+  std::map<std::string, double> out;
+  for (size_t j = 0; j < sp.effects.size(); ++j) out[sp.effects[j].name] = x[sp.m + static_cast<Eigen::Index>(j)];
+  return out;
+}
+
+/// The declared coefficients of a point.
+Eigen::VectorXd coefficients_of(const Point& p, int m) {
+  Eigen::VectorXd c(m);
+  for (int j = 0; j < m; ++j) c[j] = p.coefficients.empty() ? p.mu : p.coefficients[static_cast<size_t>(j)];
+  return c;
+}
+
+/// The pairs the fitted experiments constrain: the pairs of the species of each, in the data
+/// set's pair order.
+std::vector<std::string> constrained_pairs(const MeasuredDataSet& data, const EvaluationLedger& ledger) {
+  std::vector<std::string> out;
+  for (const std::string& pair : data.pair_names()) {
+    bool used = false;
+    for (const LedgerKey& k : ledger.keys()) used = used || (k.fitted && detail::involves(data.experiment(k.experiment), pair));
+    if (used) out.push_back(pair);
+  }
+  return out;
 }
 
 /// The points of one effect's model (not the declared points it shares).
@@ -227,98 +293,143 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
                       s.stiffness_scale));
     }
   }
+  if (s.declared != "unified" && s.declared != "detailed") {
+    throw InputError("declared", "must be unified (one coefficient for every pair) or detailed (one per pair)");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> experiments;
   EvaluationLedger ledger = make_ledger(s, data, experiments);
-  PointRunner runner(s, sim, ledger, experiments, data.pair_names(), progress);
+  const std::vector<std::string> coefficient_pairs =
+      s.declared == "unified" ? std::vector<std::string>{"all"} : constrained_pairs(data, ledger);
+  const int m = static_cast<int>(coefficient_pairs.size());
+  if (ledger.n_fitted() <= m) {
+    throw InputError("observables", "the fitted experiments give no more measured observables than the declared "
+                                    "model has coefficients (" + std::to_string(m) + ")");
+  }
+  PointRunner runner(s, sim, ledger, experiments, data.pair_names(), coefficient_pairs, progress);
   DiagnosisResult out;
+  out.declared_model = s.declared;
+  out.coefficient_pairs = coefficient_pairs;
   const Eigen::VectorXd y = ledger.measured();
+  const double n_fit = static_cast<double>(ledger.n_fitted());
 
-  // 1. The declared model: Gauss-Newton on an affine fit to every declared point so far.
+  // The space of a model with `effects` switched on, started at the declared optimum `c0`.
+  auto space_of = [&](const std::vector<Effect>& effects, const Eigen::VectorXd& c0) {
+    Space sp;
+    sp.m = m;
+    sp.effects = effects;
+    const int d = sp.dims();
+    sp.lo.resize(d);
+    sp.hi.resize(d);
+    sp.x0.resize(d);
+    for (int j = 0; j < m; ++j) {
+      sp.lo[j] = s.bounds.lo;
+      sp.hi[j] = s.bounds.hi;
+      sp.x0[j] = c0[j];
+    }
+    for (size_t j = 0; j < effects.size(); ++j) {
+      const Effect& e = effects[j];
+      const auto k = static_cast<Eigen::Index>(m + static_cast<int>(j));
+      sp.lo[k] = e.is_switch() ? 1.0 : e.lo;
+      sp.hi[k] = e.is_switch() ? 1.0 : e.hi;
+      sp.x0[k] = sp.off(j);
+    }
+    return sp;
+  };
+
+  // 1. The declared model: Gauss-Newton on an affine fit to every declared point so far; the
+  //    first points move each coefficient by one step from the start.
+  const Space decl = space_of({}, Eigen::VectorXd::Constant(m, s.start));
   std::vector<Point> declared;
-  runner.plan(2 + s.max_iterations);
-  declared.push_back(runner.eval(s.start, "", 0, "declared model: first point"));
-  const double mu2 = s.start + s.step <= s.bounds.hi ? s.start + s.step : s.start - s.step;
-  declared.push_back(runner.eval(mu2, "", 0, "declared model: sensitivity"));
-  const Eigen::VectorXd mu_lo = Eigen::VectorXd::Constant(1, s.bounds.lo), mu_hi = Eigen::VectorXd::Constant(1, s.bounds.hi);
+  runner.plan(1 + m + s.max_iterations);
+  declared.push_back(runner.eval(decl.x0, {}, "declared model: first point"));
+  for (int j = 0; j < m; ++j) {
+    Eigen::VectorXd c = decl.x0;
+    c[j] = s.start + s.step <= s.bounds.hi ? s.start + s.step : s.start - s.step;
+    declared.push_back(runner.eval(c, {}, m == 1 ? "declared model: sensitivity"
+                                                 : "declared model: sensitivity to " + coefficient_pairs[static_cast<size_t>(j)]));
+  }
   for (int it = 0; it < s.max_iterations; ++it) {
-    const AffineSurface f = affine_of(declared, 1, 0);
-    const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(1, best_point(ledger, declared).mu);
-    const Eigen::VectorXd dx = bounded_least_squares(f.J, y - f.at(x0), ledger.weights(), x0, mu_lo, mu_hi);
-    const double next = x0[0] + dx[0];
-    const double sd_mu = std::sqrt(std::max(0.0, least_squares_covariance(f.J, ledger.weights())(0, 0)));
+    const AffineSurface f = affine_of(declared, decl);
+    const Eigen::VectorXd x0 = coefficients_of(best_point(ledger, declared), m);
+    const Eigen::VectorXd dx = bounded_least_squares(f.J, y - f.at(x0), ledger.weights(), x0, decl.lo, decl.hi);
+    const Eigen::VectorXd next = x0 + dx;
+    const Eigen::MatrixXd cov = least_squares_covariance(f.J, ledger.weights());
     bool near = false;
-    for (const Point& p : declared) near = near || std::abs(p.mu - next) < std::max(1e-6, 0.25 * sd_mu);
+    for (const Point& p : declared) {
+      bool all = true;
+      for (int j = 0; j < m; ++j) {
+        all = all && std::abs(coefficients_of(p, m)[j] - next[j]) < std::max(1e-6, 0.25 * std::sqrt(std::max(0.0, cov(j, j))));
+      }
+      near = near || all;
+    }
     if (near) break;
-    declared.push_back(runner.eval(next, "", 0, "declared model: iteration " + std::to_string(it + 1)));
+    declared.push_back(runner.eval(next, {}, "declared model: iteration " + std::to_string(it + 1)));
   }
   const Point star = best_point(ledger, declared);
-  out.declared = summarize(ledger, star.mean, star.mu, 0, 1);
+  const Eigen::VectorXd c_star = coefficients_of(star, m);
+  out.declared = summarize(ledger, star.mean, star.mu, 0, m);
+  out.declared.coefficients.assign(c_star.data(), c_star.data() + m);
   const size_t n_all = static_cast<size_t>(out.declared.n_fitted + out.declared.n_held_out);
   out.threshold_z = normal_two_sided(s.significance / static_cast<double>(n_all));
   out.misfit = out.declared.p_value < s.significance;
   out.after = out.declared;
   if (!out.misfit) {
     out.notes.push_back("the declared model's misfit is within noise (chi2 = " + fmt(out.declared.chi2) + ", dof " +
-                        std::to_string(n_all - 1) + ", p = " + fmt(out.declared.p_value, 3) +
+                        std::to_string(n_all - static_cast<size_t>(m)) + ", p = " + fmt(out.declared.p_value, 3) +
                         " >= " + fmt(s.significance, 3) + "): no effect is added and no candidate is traced");
   }
 
-  // The two-parameter problem of one effect: x = (coefficient, effect parameter); a switch's
-  // parameter is pinned at 1 (on).
-  struct Space {
-    Eigen::VectorXd lo, hi, x0;
-    double off = 0;
+  // The linearised refit of a model from its points: bounded least squares from the start.
+  auto refit = [&](const std::vector<Point>& pts, const Space& sp) {
+    const AffineSurface f = affine_of(pts, sp);
+    const Eigen::VectorXd x = sp.x0 + bounded_least_squares(f.J, y - f.at(sp.x0), ledger.weights(), sp.x0, sp.lo, sp.hi);
+    FitSummary fs = summarize(ledger, f.at(x), x[0], x[m], sp.dims());
+    fs.coefficients.assign(x.data(), x.data() + m);
+    if (sp.effects.size() > 1) fs.value2 = x[m + 1];
+    return fs;
   };
-  auto space_of = [&](const Effect& e) {
-    Space sp;
-    sp.off = e.is_switch() ? 0.0 : e.off;
-    sp.lo.resize(2);
-    sp.hi.resize(2);
-    sp.x0.resize(2);
-    sp.lo << s.bounds.lo, e.is_switch() ? 1.0 : e.lo;
-    sp.hi << s.bounds.hi, e.is_switch() ? 1.0 : e.hi;
-    sp.x0 << star.mu, sp.off;
-    return sp;
+  auto describe = [](CandidateResult& c, const Effect& e) {
+    c.effect = e.name;
+    c.description = e.description;
+    c.parameter = e.parameter;
+    c.unit = e.unit;
+    c.verification = e.verification;
+    c.off = e.off;
   };
 
   // 2. Candidates: signature (one point with the effect on, same seeds) and the refit.
   std::map<std::string, std::vector<Point>> model_points;  // declared points + the effect's own
+  std::map<std::string, Effect> effect_of;
   if (out.misfit) {
     runner.plan(static_cast<int>(candidates.size()) + s.max_iterations);
     for (const Effect& e : candidates) {
+      effect_of[e.name] = e;
       CandidateResult c;
-      c.effect = e.name;
-      c.description = e.description;
-      c.parameter = e.parameter;
-      c.unit = e.unit;
-      c.verification = e.verification;
-      c.off = e.off;
-      const Space sp = space_of(e);
+      describe(c, e);
+      const Space sp = space_of({e}, c_star);
       const double q1 = e.is_switch() ? 1.0 : (e.off + e.step <= e.hi ? e.off + e.step : e.off - e.step);
       std::vector<Point>& pts = model_points[e.name];
       pts = declared;
-      pts.push_back(runner.eval(star.mu, e.name, q1, "signature of " + e.name));
-      const AffineSurface f = affine_of(pts, 2, sp.off);
+      pts.push_back(runner.eval(c_star, {{e.name, q1}}, "signature of " + e.name));
+      const AffineSurface f = affine_of(pts, sp);
       const Eigen::VectorXd sig = ledger.sigma();
       double norm = 0;
       for (size_t i = 0; i < ledger.keys().size(); ++i) {
         if (!ledger.keys()[i].fitted) continue;
         const auto k = static_cast<Eigen::Index>(i);
-        norm += std::pow(f.J(k, 1) * (q1 - sp.off) / sig[k], 2);
+        norm += std::pow(f.J(k, m) * (q1 - sp.off(0)) / sig[k], 2);
       }
       c.sensitivity_norm = std::sqrt(norm);
       if (!e.is_switch()) {
-        const double sd_q = std::sqrt(std::max(0.0, least_squares_covariance(f.J, ledger.weights())(1, 1)));
+        const double sd_q = std::sqrt(std::max(0.0, least_squares_covariance(f.J, ledger.weights())(m, m)));
         if (!(sd_q < (e.hi - e.lo))) {
           c.identifiable = false;
           c.note = "the fitted experiments hardly respond to it (its standard error " + fmt(sd_q, 3) +
                    " exceeds its whole range)";
         }
       }
-      const Eigen::VectorXd dx = bounded_least_squares(f.J, y - f.at(sp.x0), ledger.weights(), sp.x0, sp.lo, sp.hi);
-      const Eigen::VectorXd x = sp.x0 + dx;
-      c.predicted = summarize(ledger, f.at(x), x[0], x[1], 2);
+      c.predicted = refit(pts, sp);
       c.delta_bic = c.predicted.bic - out.declared.bic;
       out.ranking.push_back(c);
     }
@@ -327,42 +438,70 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
       return a.predicted.bic < b.predicted.bic;
     });
   }
+  const bool single_earns = out.misfit && !out.ranking.empty() && out.ranking[0].identifiable &&
+                            out.ranking[0].delta_bic <= -s.min_delta_bic;
 
-  // 3. Add the best, if it earns its parameter: Gauss-Newton on the affine fit to all of its
-  //    points, one DEM point per iteration; the last point's runs are the model "after".
-  if (out.misfit && !out.ranking.empty() && out.ranking[0].identifiable &&
-      out.ranking[0].delta_bic <= -s.min_delta_bic) {
-    const CandidateResult& best = out.ranking[0];
-    const Effect eff = find_effect(data.raw, best.effect, "effect", s.rolling_model, s.stiffness_scale);
-    const Space sp = space_of(eff);
-    std::vector<Point>& pts = model_points[eff.name];
-    Eigen::VectorXd x(2);
-    x << best.predicted.mu, best.predicted.value;
+  // 2b. Two-term additions: when the best single one leaves the fitted χ² above noise, every
+  //     pair of the best few, linearised from the two signatures (superposed).
+  if (out.misfit && !out.ranking.empty() && out.ranking[0].identifiable && out.ranking[0].predicted.p_fitted < s.significance) {
+    std::vector<const CandidateResult*> pool;
+    for (const CandidateResult& c : out.ranking) {
+      if (c.identifiable && static_cast<int>(pool.size()) < s.pair_pool) pool.push_back(&c);
+    }
+    for (size_t i = 0; i < pool.size(); ++i) {
+      for (size_t j = i + 1; j < pool.size(); ++j) {
+        const Effect& a = effect_of.at(pool[i]->effect);
+        const Effect& b = effect_of.at(pool[j]->effect);
+        std::vector<Point> pts = declared;
+        pts.push_back(model_points[a.name].back());
+        pts.push_back(model_points[b.name].back());
+        CandidateResult c;
+        describe(c, a);
+        c.second = b.name;
+        c.description = a.description + "; and " + b.description;
+        c.sensitivity_norm = std::hypot(pool[i]->sensitivity_norm, pool[j]->sensitivity_norm);
+        c.predicted = refit(pts, space_of({a, b}, c_star));
+        c.delta_bic = c.predicted.bic - out.declared.bic;
+        out.pairs.push_back(c);
+      }
+    }
+    std::stable_sort(out.pairs.begin(), out.pairs.end(), [](const CandidateResult& a, const CandidateResult& b) {
+      return a.predicted.bic < b.predicted.bic;
+    });
+  }
+
+  // 3. Refinement: Gauss-Newton on the affine fit to all of a model's points, one DEM point per
+  //    iteration; the best point's runs are the model "after", with its parameters' intervals.
+  const double z = z_from_confidence(s.confidence);
+  auto refine = [&](const Space& sp, std::vector<Point>& pts, const CandidateResult& cand) {
+    const std::string name = sp.model();
+    Eigen::VectorXd x(sp.dims());
+    for (int j = 0; j < m; ++j) x[j] = cand.predicted.coefficients[static_cast<size_t>(j)];
+    x[m] = cand.predicted.value;
+    if (sp.effects.size() > 1) x[m + 1] = cand.predicted.value2;
     Point last = pts.back();
-    AffineSurface f = affine_of(pts, 2, sp.off);
+    AffineSurface f = affine_of(pts, sp);
     for (int it = 0; it < s.max_iterations; ++it) {
-      last = runner.eval(x[0], eff.name, x[1], "adding " + eff.name + ": iteration " + std::to_string(it + 1));
+      last = runner.eval(x.head(m), effects_at(sp, x), "adding " + name + ": iteration " + std::to_string(it + 1));
       pts.push_back(last);
-      f = affine_of(pts, 2, sp.off);
-      const Eigen::VectorXd xl = x_of(last, 2, sp.off);
+      f = affine_of(pts, sp);
+      const Eigen::VectorXd xl = x_of(last, sp);
       const Eigen::VectorXd dx = bounded_least_squares(f.J, y - f.at(xl), ledger.weights(), xl, sp.lo, sp.hi);
       const Eigen::MatrixXd cov = least_squares_covariance(f.J, ledger.weights());
       bool small = true;
-      for (Eigen::Index c = 0; c < 2; ++c) {
+      for (Eigen::Index c = 0; c < sp.dims(); ++c) {
         if (sp.lo[c] == sp.hi[c]) continue;
         small = small && std::abs(dx[c]) < 0.25 * std::sqrt(std::max(0.0, cov(c, c)));
       }
       if (small) break;
       x = xl + dx;
     }
-    // The interval: a profile of the fitted χ² over the effect's parameter, on a response
-    // surface quadratic in the parameter and linear in the coefficient, fitted to every point of
-    // this model, after two more points on either side of the estimate. Where the profile is
-    // still below the threshold at the last evaluated value on a side, the data do not bound it
-    // there and the interval runs to the parameter's bound.
-    const double z = z_from_confidence(s.confidence);
-    if (!eff.is_switch()) {
-      const double sd_lin = std::sqrt(std::max(0.0, least_squares_covariance(f.J, ledger.weights())(1, 1)));
+    const bool profiled = sp.effects.size() == 1 && !sp.effects[0].is_switch();
+    const Effect& eff = sp.effects[0];
+    // One effect: two more points on either side of the estimate, with the coefficients
+    // refitted at each, for the interval.
+    if (profiled) {
+      const double sd_lin = std::sqrt(std::max(0.0, least_squares_covariance(f.J, ledger.weights())(m, m)));
       const double delta = std::max(2 * sd_lin, eff.step);
       const double qhat = best_point(ledger, effect_points(pts, eff.name)).q;
       for (double qq : {qhat - delta, qhat + delta}) {
@@ -370,47 +509,117 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
         bool seen = false;
         for (const Point& p : pts) seen = seen || (p.model == eff.name && std::abs(p.q - qq) < 1e-3 * (eff.hi - eff.lo));
         if (seen) continue;
-        Eigen::VectorXd lo = sp.lo, hi = sp.hi, xq(2);
-        lo[1] = hi[1] = qq;
-        xq << last.mu, qq;
+        Eigen::VectorXd lo = sp.lo, hi = sp.hi, xq = x_of(last, sp);
+        lo[m] = hi[m] = qq;
+        xq[m] = qq;
         const Eigen::VectorXd dx = bounded_least_squares(f.J, y - f.at(xq), ledger.weights(), xq, lo, hi);
-        pts.push_back(runner.eval(xq[0] + dx[0], eff.name, qq, "interval of " + eff.name));
+        pts.push_back(runner.eval((xq + dx).head(m), {{eff.name, qq}}, "interval of " + eff.name));
       }
     }
-    const Point best_after = best_point(ledger, effect_points(pts, eff.name));
-    const double q = eff.is_switch() ? 1.0 : best_after.q;
-    out.after = summarize(ledger, best_after.mean, best_after.mu, q, 2);
-    if (!eff.is_switch()) {
-      // The wider of two intervals: the profile (which sees a response that saturates or
-      // bends) and the linearised one about the estimate, from the affine fit's covariance
-      // inflated by sqrt(chi2/dof) when that exceeds 1 (which sees the local slope alone).
-      const int dof = std::max(1, out.after.n_fitted - 2);
-      const ProfileInterval iv = effect_profile(ledger, pts, eff, s.bounds, z * z, dof);
-      const AffineSurface fa = affine_of(pts, 2, sp.off);
-      const double inflate = std::sqrt(std::max(1.0, out.after.chi2_fitted / dof));
-      const double sd = std::sqrt(std::max(0.0, least_squares_covariance(fa.J, ledger.weights())(1, 1))) * inflate;
-      out.after.lo = std::max(eff.lo, std::min({iv.lo, q, q - z * sd}));
-      out.after.hi = std::min(eff.hi, std::max({iv.hi, q, q + z * sd}));
-    } else {
-      out.after.lo = out.after.hi = 1.0;
+    const Point best_after = best_point(ledger, effect_points(pts, name));
+    const Eigen::VectorXd xb = x_of(best_after, sp);
+    FitSummary fs = summarize(ledger, best_after.mean, best_after.mu, xb[m], sp.dims());
+    fs.coefficients.assign(xb.data(), xb.data() + m);
+    if (sp.effects.size() > 1) fs.value2 = xb[m + 1];
+    // The intervals: the linearised one about the estimate, from the affine fit's covariance
+    // inflated by sqrt(chi2/dof) when that exceeds 1 (which sees the local slope alone); for
+    // one effect on the unified model the wider of that and the profile (which sees a
+    // response that saturates or bends).
+    const int dof = std::max(1, fs.n_fitted - sp.dims());
+    const AffineSurface fa = affine_of(pts, sp);
+    const double inflate = std::sqrt(std::max(1.0, fs.chi2_fitted / dof));
+    const Eigen::MatrixXd cov = least_squares_covariance(fa.J, ledger.weights());
+    for (size_t j = 0; j < sp.effects.size(); ++j) {
+      const Effect& e = sp.effects[j];
+      const auto k = static_cast<Eigen::Index>(m + static_cast<int>(j));
+      double lo = 1.0, hi = 1.0;
+      if (!e.is_switch()) {
+        const double q = xb[k];
+        const double sd = std::sqrt(std::max(0.0, cov(k, k))) * inflate;
+        lo = std::min(q, q - z * sd);
+        hi = std::max(q, q + z * sd);
+        if (profiled && m == 1) {
+          const ProfileInterval iv = effect_profile(ledger, pts, e, s.bounds, z * z, dof);
+          lo = std::min(lo, iv.lo);
+          hi = std::max(hi, iv.hi);
+        }
+        lo = std::max(e.lo, lo);
+        hi = std::min(e.hi, hi);
+      }
+      (j == 0 ? fs.lo : fs.lo2) = lo;
+      (j == 0 ? fs.hi : fs.hi2) = hi;
     }
-    last = best_after;
+    return fs;
+  };
+  auto added_note = [&](const Space& sp, const FitSummary& fs) {
+    std::string what;
+    for (size_t j = 0; j < sp.effects.size(); ++j) {
+      const Effect& e = sp.effects[j];
+      what += (j ? " and " : "") + e.name + (e.is_switch() ? "" : " = " + fmt(j == 0 ? fs.value : fs.value2) + " " + e.unit);
+    }
+    std::string coef = fmt(fs.coefficients[0]);
+    for (int j = 1; j < m; ++j) coef += ", " + fmt(fs.coefficients[static_cast<size_t>(j)]);
+    return "added " + what + "; declared coefficient" + (m > 1 ? "s" : "") + " refitted to " + coef;
+  };
+
+  // The best pair is refined first when it earns its second parameter over the best single.
+  bool pair_added = false;
+  if (!out.pairs.empty()) {
+    const CandidateResult& bp = out.pairs[0];
+    const double single_bic = out.ranking[0].predicted.bic;
+    if (bp.predicted.bic <= single_bic - s.min_delta_bic && bp.delta_bic <= -s.min_delta_bic) {
+      const Space sp = space_of({effect_of.at(bp.effect), effect_of.at(bp.second)}, c_star);
+      std::vector<Point> pts = declared;
+      pts.push_back(model_points[bp.effect].back());
+      pts.push_back(model_points[bp.second].back());
+      const FitSummary fs = refine(sp, pts, bp);
+      if (fs.bic <= out.declared.bic - s.min_delta_bic && fs.bic <= single_bic - s.min_delta_bic) {
+        pair_added = true;
+        out.added = sp.effects[0].name;
+        out.added_second = sp.effects[1].name;
+        out.after = fs;
+        out.notes.push_back(added_note(sp, fs));
+      } else {
+        out.notes.push_back("the best pair, " + bp.effect + " + " + bp.second + ", promised BIC " + fmt(bp.predicted.bic) +
+                            " in the linearised refit, but its DEM refinement reached only " + fmt(fs.bic) +
+                            ": not confirmed; the best single candidate is tried instead");
+        out.rejected = sp.model();
+        out.rejected_fit = fs;
+      }
+    } else {
+      out.notes.push_back("no pair of the best " + std::to_string(s.pair_pool) + " candidates improves the best single's BIC by " +
+                          fmt(s.min_delta_bic) + " or more");
+    }
+    if (bp.predicted.p_fitted < s.significance) {
+      out.notes.push_back("even the best pair, " + bp.effect + " + " + bp.second +
+                          ", leaves the fitted misfit above noise in its linearised refit (chi2 = " +
+                          fmt(bp.predicted.chi2_fitted) + ", p = " + fmt(bp.predicted.p_fitted, 3) +
+                          "): two added terms are not enough");
+    }
+  }
+
+  // 3. Add the best single one, if it earns its parameter (and no pair was added).
+  if (!pair_added && single_earns) {
+    const CandidateResult& best = out.ranking[0];
+    const Effect eff = find_effect(data.raw, best.effect, "effect", s.rolling_model, s.stiffness_scale);
+    const Space sp = space_of({eff}, c_star);
+    std::vector<Point>& pts = model_points[eff.name];
+    const FitSummary fs = refine(sp, pts, best);
     // The DEM must confirm what the linearised refit promised: the refined model's BIC from its
     // own runs has to beat the declared model's by the same margin.
-    if (out.after.bic > out.declared.bic - s.min_delta_bic) {
+    if (fs.bic > out.declared.bic - s.min_delta_bic) {
       out.notes.push_back("the best candidate, " + eff.name + ", promised BIC " + fmt(best.predicted.bic) +
-                          " in the linearised refit, but its DEM refinement reached only " + fmt(out.after.bic) +
+                          " in the linearised refit, but its DEM refinement reached only " + fmt(fs.bic) +
                           " against the declared model's " + fmt(out.declared.bic) +
                           ": not confirmed, nothing added; no candidate explains the residual");
       out.rejected = eff.name;
-      out.rejected_fit = out.after;
-      out.after = out.declared;
+      out.rejected_fit = fs;
     } else {
       out.added = eff.name;
-      out.notes.push_back("added " + eff.name + (eff.is_switch() ? "" : " = " + fmt(q) + " " + eff.unit) +
-                          "; declared coefficient refitted to " + fmt(last.mu));
+      out.after = fs;
+      out.notes.push_back(added_note(sp, fs));
     }
-  } else if (out.misfit) {
+  } else if (!pair_added && out.misfit) {
     out.notes.push_back(out.ranking.empty() || !out.ranking[0].identifiable
                             ? "the misfit exceeds noise but no candidate can be fitted from these experiments"
                             : "the misfit exceeds noise but no candidate improves the BIC by " + fmt(s.min_delta_bic) +

@@ -56,8 +56,11 @@ DiagnoseJob parse_diagnose_job(const json& doc, const std::string& base_dir) {
       if (!(s.bounds.lo >= 0 && s.bounds.hi > s.bounds.lo)) throw InputError("declared.bounds", "needs 0 <= lo < hi");
     }
     s.step = r.positive("step", r.number("step", 0.04));
-    const std::string model = r.string("model", "unified");
-    if (model != "unified") throw InputError("declared.model", "must be unified (one coefficient for every pair)");
+    s.declared = r.string("model", "unified");
+    if (s.declared != "unified" && s.declared != "detailed") {
+      throw InputError("declared.model", "must be unified (one coefficient for every pair) or detailed (one per pair "
+                                         "the fitted experiments constrain)");
+    }
     r.finish();
   }
   if (const json* f = top.optional_value("fitted")) s.fitted = strings(*f, "fitted");

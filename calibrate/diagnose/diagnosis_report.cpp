@@ -87,6 +87,23 @@ json diagnosis_json(const io::DiagnoseJob& job, const calib::DiagnosisResult& r,
                   {"coefficient", r.after.mu},
                   {"verification", c.verification}};
   }
+  if (!r.added_second.empty()) {
+    j["added_second"] = {{"effect", r.added_second}, {"value", r.after.value2}, {"interval", {r.after.lo2, r.after.hi2}}};
+  }
+  if (r.declared_model != "unified") {
+    json c = json::object();
+    for (size_t k = 0; k < r.coefficient_pairs.size(); ++k) c[r.coefficient_pairs[k]] = r.after.coefficients[k];
+    j["coefficients"] = c;
+  }
+  if (!r.pairs.empty()) {
+    json pairs = json::array();
+    for (const calib::CandidateResult& c : r.pairs) {
+      pairs.push_back({{"effects", {c.effect, c.second}}, {"values", {c.predicted.value, c.predicted.value2}},
+                       {"chi2_fitted", c.predicted.chi2_fitted}, {"p_fitted", c.predicted.p_fitted},
+                       {"bic", c.predicted.bic}, {"delta_bic", c.delta_bic}});
+    }
+    j["pairs"] = pairs;
+  }
   if (!r.rejected.empty()) {
     j["rejected"] = {{"effect", r.rejected}, {"value", r.rejected_fit.value}, {"coefficient", r.rejected_fit.mu},
                      {"fit", fit_json(r.rejected_fit)}};

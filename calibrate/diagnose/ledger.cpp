@@ -21,12 +21,15 @@ double EvaluationLedger::floor_of(const std::string& observable) const {
 
 const LedgerPoint& EvaluationLedger::record(const std::string& model, double mu, double q,
                                             const std::vector<std::string>& experiment_of,
-                                            const std::vector<Observation>& observations) {
+                                            const std::vector<Observation>& observations,
+                                            std::vector<double> coefficients, std::map<std::string, double> effects) {
   DEMCAL_ASSERT(experiment_of.size() == observations.size(), "record: one experiment per observation");
   LedgerPoint p;
   p.model = model;
   p.mu = mu;
   p.q = q;
+  p.coefficients = std::move(coefficients);
+  p.effects = std::move(effects);
   p.reps.assign(keys_.size(), {});
   p.mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(keys_.size()));
   for (size_t b = 0; b < observations.size(); ++b) {

@@ -38,6 +38,8 @@ struct LedgerPoint {
   std::string model;   ///< "" = the declared model; else the effect switched on
   double mu = 0;       ///< declared coefficient (unit: dimensionless)
   double q = 0;        ///< the effect's parameter; 0 for the declared model (unit: the effect's)
+  std::vector<double> coefficients;       ///< every declared coefficient (empty: mu alone) (unit: dimensionless)
+  std::map<std::string, double> effects;  ///< every effect switched on → its parameter (empty: model's at q) (unit: the effect's)
   std::vector<std::vector<double>> reps;  ///< [key][replicate] (unit: deg or mm)
   Eigen::VectorXd mean;                   ///< per key, the mean over replicates (unit: deg or mm)
 };
@@ -57,9 +59,12 @@ class EvaluationLedger {
   double floor_of(const std::string& observable) const;
 
   /// Records a point: observation b belongs to experiment `experiment_of[b]` and is one of its
-  /// replicates, in order. Every observation must be ok. Returns the recorded point.
+  /// replicates, in order. Every observation must be ok. `coefficients` and `effects` give
+  /// the point's full coordinates where one coefficient and one effect do not (a detailed
+  /// declared model, two effects). Returns the recorded point.
   const LedgerPoint& record(const std::string& model, double mu, double q, const std::vector<std::string>& experiment_of,
-                            const std::vector<Observation>& observations);
+                            const std::vector<Observation>& observations, std::vector<double> coefficients = {},
+                            std::map<std::string, double> effects = {});
 
   const std::vector<LedgerPoint>& points() const { return points_; }
   /// The first recorded point of `model` at (mu, q) within `tol` in each; nullptr when none.
