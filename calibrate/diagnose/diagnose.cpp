@@ -311,7 +311,6 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
   out.declared_model = s.declared;
   out.coefficient_pairs = coefficient_pairs;
   const Eigen::VectorXd y = ledger.measured();
-  const double n_fit = static_cast<double>(ledger.n_fitted());
 
   // The space of a model with `effects` switched on, started at the declared optimum `c0`.
   auto space_of = [&](const std::vector<Effect>& effects, const Eigen::VectorXd& c0) {
