@@ -561,18 +561,46 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
     return "added " + what + "; declared coefficient" + (m > 1 ? "s" : "") + " refitted to " + coef;
   };
 
-  // The best pair is refined first when it earns its second parameter over the best single.
+  // 3. Add the best single one, if it earns its parameter; the DEM must confirm what the
+  //    linearised refit promised: the refined model's BIC from its own runs has to beat the
+  //    declared model's by the same margin.
+  bool single_added = false;
+  if (single_earns) {
+    const CandidateResult& best = out.ranking[0];
+    const Effect eff = find_effect(data.raw, best.effect, "effect", s.rolling_model, s.stiffness_scale);
+    const Space sp = space_of({eff}, c_star);
+    std::vector<Point>& pts = model_points[eff.name];
+    const FitSummary fs = refine(sp, pts, best);
+    if (fs.bic > out.declared.bic - s.min_delta_bic) {
+      out.notes.push_back("the best candidate, " + eff.name + ", promised BIC " + fmt(best.predicted.bic) +
+                          " in the linearised refit, but its DEM refinement reached only " + fmt(fs.bic) +
+                          " against the declared model's " + fmt(out.declared.bic) +
+                          ": not confirmed; no single candidate explains the residual");
+      out.rejected = eff.name;
+      out.rejected_fit = fs;
+    } else {
+      single_added = true;
+      out.added = eff.name;
+      out.after = fs;
+      out.notes.push_back(added_note(sp, fs));
+    }
+  }
+
+  // 3b. Where one term is not enough — none confirmed, or the refined single leaves the fitted
+  //     χ² above noise — the best pair is refined, and added when its own runs beat the model
+  //     it would replace (the single, else the declared one) by min_delta_bic.
   bool pair_added = false;
-  if (!out.pairs.empty()) {
+  const bool one_not_enough = out.misfit && (!single_added || out.after.p_fitted < s.significance);
+  if (!out.pairs.empty() && one_not_enough) {
     const CandidateResult& bp = out.pairs[0];
-    const double single_bic = out.ranking[0].predicted.bic;
-    if (bp.predicted.bic <= single_bic - s.min_delta_bic && bp.delta_bic <= -s.min_delta_bic) {
+    const double beat = single_added ? out.after.bic : out.declared.bic;
+    if (bp.predicted.bic <= beat - s.min_delta_bic) {
       const Space sp = space_of({effect_of.at(bp.effect), effect_of.at(bp.second)}, c_star);
       std::vector<Point> pts = declared;
       pts.push_back(model_points[bp.effect].back());
       pts.push_back(model_points[bp.second].back());
       const FitSummary fs = refine(sp, pts, bp);
-      if (fs.bic <= out.declared.bic - s.min_delta_bic && fs.bic <= single_bic - s.min_delta_bic) {
+      if (fs.bic <= beat - s.min_delta_bic) {
         pair_added = true;
         out.added = sp.effects[0].name;
         out.added_second = sp.effects[1].name;
@@ -580,14 +608,16 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
         out.notes.push_back(added_note(sp, fs));
       } else {
         out.notes.push_back("the best pair, " + bp.effect + " + " + bp.second + ", promised BIC " + fmt(bp.predicted.bic) +
-                            " in the linearised refit, but its DEM refinement reached only " + fmt(fs.bic) +
-                            ": not confirmed; the best single candidate is tried instead");
-        out.rejected = sp.model();
-        out.rejected_fit = fs;
+                            " in the linearised refit, but its DEM refinement reached only " + fmt(fs.bic) + " against " +
+                            fmt(beat) + ": not confirmed");
+        if (!single_added) {
+          out.rejected = sp.model();
+          out.rejected_fit = fs;
+        }
       }
     } else {
-      out.notes.push_back("no pair of the best " + std::to_string(s.pair_pool) + " candidates improves the best single's BIC by " +
-                          fmt(s.min_delta_bic) + " or more");
+      out.notes.push_back("no pair of the best " + std::to_string(s.pair_pool) + " candidates improves the BIC " + fmt(beat) +
+                          " by " + fmt(s.min_delta_bic) + " or more");
     }
     if (bp.predicted.p_fitted < s.significance) {
       out.notes.push_back("even the best pair, " + bp.effect + " + " + bp.second +
@@ -596,29 +626,9 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
                           "): two added terms are not enough");
     }
   }
-
-  // 3. Add the best single one, if it earns its parameter (and no pair was added).
-  if (!pair_added && single_earns) {
-    const CandidateResult& best = out.ranking[0];
-    const Effect eff = find_effect(data.raw, best.effect, "effect", s.rolling_model, s.stiffness_scale);
-    const Space sp = space_of({eff}, c_star);
-    std::vector<Point>& pts = model_points[eff.name];
-    const FitSummary fs = refine(sp, pts, best);
-    // The DEM must confirm what the linearised refit promised: the refined model's BIC from its
-    // own runs has to beat the declared model's by the same margin.
-    if (fs.bic > out.declared.bic - s.min_delta_bic) {
-      out.notes.push_back("the best candidate, " + eff.name + ", promised BIC " + fmt(best.predicted.bic) +
-                          " in the linearised refit, but its DEM refinement reached only " + fmt(fs.bic) +
-                          " against the declared model's " + fmt(out.declared.bic) +
-                          ": not confirmed, nothing added; no candidate explains the residual");
-      out.rejected = eff.name;
-      out.rejected_fit = fs;
-    } else {
-      out.added = eff.name;
-      out.after = fs;
-      out.notes.push_back(added_note(sp, fs));
-    }
-  } else if (!pair_added && out.misfit) {
+  if (!single_added && !pair_added && out.misfit && single_earns) {
+    out.notes.push_back("nothing added: no candidate explains the residual");
+  } else if (!single_added && !pair_added && out.misfit) {
     out.notes.push_back(out.ranking.empty() || !out.ranking[0].identifiable
                             ? "the misfit exceeds noise but no candidate can be fitted from these experiments"
                             : "the misfit exceeds noise but no candidate improves the BIC by " + fmt(s.min_delta_bic) +
