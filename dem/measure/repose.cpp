@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -366,15 +367,13 @@ ReposeMeasurement measure_repose(const PileSpheres& pile, const ReposeSettings& 
     } else {
       const double phi = kPi * static_cast<double>(k) / static_cast<double>(n_views);
       const double cu = -std::sin(phi) * out.centre.x() + std::cos(phi) * out.centre.y();
-      Silhouette v = outline(pile, -std::sin(phi), std::cos(phi), cu, st.plate_z, st.bin_width, st.max_samples);
+      Silhouette v = silhouette_at(pile, phi, cu, st.plate_z, st.bin_width, st.max_samples);
       finish_view(v, nullptr);
       a = v.angle;
     }
     out.view_angles[static_cast<std::size_t>(k)] = a;
   }
-  double sum_views = 0.0;
-  for (double a : out.view_angles) sum_views += a;
-  out.angle = sum_views / n_views;
+  out.angle = std::accumulate(out.view_angles.begin(), out.view_angles.end(), 0.0) / n_views;
   double ss = 0.0;
   for (double a : out.view_angles) ss += (a - out.angle) * (a - out.angle);
   out.view_angles_std = std::sqrt(ss / (n_views - 1));
