@@ -22,6 +22,15 @@ struct Bounds {
   double lo = 0.005, hi = 0.18;  ///< the paper's literature range for maize (unit: dimensionless)
 };
 
+/// Multi-fidelity (surrogate solver, docs/calibration.md): the sweep runs at a cheaper fidelity
+/// (softer seeds: a larger time step, fewer steps), corrected by the shift to the reference
+/// fidelity (the job's own) measured with common packings at the sweep's two end values.
+struct FidelitySettings {
+  double stiffness_scale = 0;    ///< the cheap runs' stiffness scale; 0 = off (unit: dimensionless)
+  int reference_replicates = 0;  ///< packings per reference point; 0 = replicates
+  bool enabled() const { return stiffness_scale > 0; }
+};
+
 struct CalibrationSettings {
   std::string method = "detailed";    ///< detailed | unified | joint
   std::string solver = "surrogate";   ///< surrogate | nlopt
@@ -44,12 +53,34 @@ struct CalibrationSettings {
   /// 0 = a fixed design of `replicates` per value. (unit: dimensionless, the coefficient's)
   double interval_tolerance = 0;
   int max_replicates = 8;             ///< ceiling of the sequential design (unit: packings per value)
+  FidelitySettings fidelity;          ///< off by default
 };
 
 struct SweepPoint {
   double mu = 0;                      ///< (unit: dimensionless)
   std::vector<double> values;         ///< observable per replicate (unit: deg)
   double mean = 0;
+};
+
+/// One reference point of a multi-fidelity step: the same packings at both fidelities.
+struct FidelityShift {
+  double mu = 0;                      ///< (unit: dimensionless)
+  std::vector<double> reference, low; ///< the observable per packing at each fidelity (unit: deg)
+  double shift = 0, se = 0;           ///< mean of reference − low and its standard error (unit: deg)
+};
+
+/// What a multi-fidelity step measured and decided.
+struct FidelityRecord {
+  bool used = false;
+  double low_stiffness_scale = 0;     ///< (unit: dimensionless)
+  std::vector<FidelityShift> points;  ///< the sweep's two end values
+  double difference = 0, difference_se = 0;  ///< shift at the high end − at the low end, its standard error (unit: deg)
+  double threshold = 0;               ///< Student's t of the confidence for the differences' dof (normal z with one packing)
+  bool constant = false;              ///< |difference| <= threshold · difference_se
+  double shift = 0, shift_se = 0;     ///< the shift applied to the cheap runs (0 after a fallback) (unit: deg)
+  /// "constant shift" or "shift not constant: the sweep rerun at the reference fidelity".
+  std::string verdict;
+  int low_runs = 0, reference_runs = 0;  ///< evaluations at each fidelity (confirming run included in reference)
 };
 
 struct CoefficientResult {
@@ -64,13 +95,14 @@ struct CoefficientResult {
   double slope = 0;                   ///< d observable / d mu at the root (unit: deg)
   std::string fit;                    ///< surrogate fit used, with its coefficients in words
   std::vector<double> fit_coefficients;
-  std::vector<SweepPoint> sweep;
+  std::vector<SweepPoint> sweep;      ///< the sweep's runs (multi-fidelity: at the cheap fidelity, without the shift)
   double confirm = 0;                 ///< simulated mean at the value (confirming run) (unit: deg)
   int replicates = 0;                 ///< packings per sweep value at the end (the sequential design may add some)
   /// The sequential design's verdict: "fixed design", "determined", "measurement-limited",
   /// "out of reach", "at max_replicates".
   std::string design;
   int requests = 0, simulations = 0;  ///< parameter-value × replicate evaluations; actual runs
+  FidelityRecord fidelity;            ///< used = false for a single-fidelity step
 };
 
 struct ValidationRow {

@@ -28,6 +28,7 @@ demcal_test(methods_test unit calibrate/methods_test.cpp)
 demcal_test(replay_test unit calibrate/replay_test.cpp)
 demcal_test(study_test unit calibrate/study_test.cpp)
 demcal_test(distributions_test unit calibrate/distributions_test.cpp)
+demcal_test(calibrate_job_test unit calibrate/calibrate_job_test.cpp)
 # The closing loop's pieces (calibrate/diagnose): ledger, bounded least squares, response
 # surfaces, profile interval.
 demcal_test(ledger_test unit diagnose/ledger_test.cpp)

@@ -128,6 +128,21 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
     }
   }
   if (const json* d = top.optional_value("dem")) job.dem = parse_dem_settings(*d);
+  if (const json* f = top.optional_value("fidelity")) {
+    JsonReader r(*f, "fidelity");
+    calib::FidelitySettings& fs = s.fidelity;
+    fs.stiffness_scale = r.in_range("stiffness_scale", r.number("stiffness_scale"), 1e-6, 1.0);
+    if (!(fs.stiffness_scale < job.dem.stiffness_scale))
+      throw InputError("fidelity.stiffness_scale", "must be below dem.stiffness_scale (" +
+                                                       std::to_string(job.dem.stiffness_scale) + "): the cheap runs are the softer ones");
+    const std::int64_t rr = r.integer("reference_replicates", reps);
+    if (rr < 1 || rr > reps) throw InputError("fidelity.reference_replicates", "must be a whole number in [1, replicates]");
+    fs.reference_replicates = static_cast<int>(rr);
+    r.finish();
+    if (job.simulator != "dem") throw InputError("fidelity", "needs the dem simulator");
+    if (s.solver != "surrogate") throw InputError("fidelity", "needs the surrogate solver");
+    if (s.method == "joint") throw InputError("fidelity", "applies to the detailed and unified methods, not joint");
+  }
   job.cache_path = top.string("cache", "");  // relative to the working directory, like --out
   top.finish();
   return job;

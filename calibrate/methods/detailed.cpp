@@ -16,6 +16,12 @@
 //    is z·sqrt(se_target² + sim_std²/replicates + var_fit(mu)): the middle term is the packing
 //    offset that common random numbers put on every sweep value alike, which the regression
 //    variance of iid samples would leave out;
+//  * multi-fidelity (settings.fidelity, surrogate only): the sweep and its sequential design
+//    run at a cheaper fidelity (softer seeds); the reference fidelity runs at the sweep's two
+//    ends on the same packings; a shift that is constant over the sweep within its noise is
+//    added to every cheap run and its standard error to the interval's band, one that is not
+//    sends the sweep back to the reference fidelity (multi_fidelity below). The confirming
+//    run is always at the reference;
 //  * nlopt: NLopt on the simulator itself (solvers/root_nlopt.cpp), the interval from a local
 //    linear fit of the points it evaluated.
 // Where the data set carries the paper's printed fit for the experiment, the step's note
@@ -29,6 +35,7 @@
 #include "calibrate/solvers/identifiability.h"
 #include "calibrate/solvers/root_nlopt.h"
 #include "calibrate/solvers/surrogate.h"
+#include "calibrate/stats/distributions.h"
 #include "dem/errors.h"
 
 namespace demcal::calib::detail {
@@ -39,16 +46,19 @@ void add(std::string& note, const std::string& more) {
   if (!more.empty()) note += (note.empty() ? "" : "; ") + more;
 }
 
-/// Simulates `mus` × replicates k0 .. k1 − 1 in one batch; points with no successful run are
-/// dropped (k1 = −1: k1 = settings.replicates).
+using Effects = std::map<std::string, double>;
+
+/// Simulates `mus` × replicates k0 .. k1 − 1 in one batch, with `effects` on every request (the
+/// cheap fidelity of a multi-fidelity step; empty: the reference); points with no successful
+/// run are dropped (k1 = −1: k1 = settings.replicates).
 std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const Experiment& e, const ParamValues& base,
                                 const std::vector<double>& mus, const std::string& phase, std::string& note,
-                                int k0 = 0, int k1 = -1) {
+                                int k0 = 0, int k1 = -1, const Effects& effects = {}) {
   if (k1 < 0) k1 = ctx.settings.replicates;
   const int R = k1 - k0;
   std::vector<EvalRequest> batch;
   for (double mu : mus)
-    for (int k = k0; k < k1; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, {}, pair});
+    for (int k = k0; k < k1; ++k) batch.push_back({e.id, with_value(base, pair, mu), k, effects, pair});
   const std::vector<Observation> obs = ctx.evaluate(batch, phase);
   std::vector<SweepPoint> pts;
   int failed = 0, unsettled = 0;
@@ -86,11 +96,12 @@ std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const 
 /// cannot get there: the measured mean lies outside what the fit reaches over the bounds
 /// ("out of reach"), or its standard error alone, through the slope, spans more than the
 /// tolerance ("measurement-limited"); else it stops at settings.max_replicates. `analyse`
-/// refits from r.sweep and updates fit, iv and value. Returns the verdict; the note says it with numbers.
+/// refits from r.sweep and updates fit, iv and value. The new runs carry `effects` (the sweep's
+/// fidelity). Returns the verdict; the note says it with numbers.
 std::string sequential_design(RunContext& ctx, CoefficientResult& r, const Experiment& e, const ParamValues& base,
                               const Bounds& b, const Target& t, const std::string& phase, std::string& note,
                               const SurrogateFit& fit, const Interval& iv, const double& value,
-                              const std::function<void()>& analyse) {
+                              const std::function<void()>& analyse, const Effects& effects) {
   const CalibrationSettings& s = ctx.settings;
   const double tol = s.interval_tolerance;
   std::vector<double> mus;
@@ -133,7 +144,7 @@ std::string sequential_design(RunContext& ctx, CoefficientResult& r, const Exper
     const std::vector<SweepPoint> more =
         observe(ctx, r.pair, e, base, mus,
                 phase + ": replicates " + std::to_string(r.replicates + 1) + "-" + std::to_string(next), failures,
-                r.replicates, next);
+                r.replicates, next, effects);
     add(note, failures);
     for (const SweepPoint& m : more) {
       for (SweepPoint& p : r.sweep) {
@@ -147,6 +158,93 @@ std::string sequential_design(RunContext& ctx, CoefficientResult& r, const Exper
     r.replicates = next;
     analyse();
   }
+}
+
+/// Multi-fidelity (settings.fidelity): r.sweep holds the cheap runs. Runs the reference
+/// fidelity at the sweep's two end values with packings 0 .. R − 1 (R = reference_replicates;
+/// the cheap runs there share those packings), measures the shift reference − cheap at each
+/// end, and decides whether it is constant over the sweep: |Δ| <= t·se(Δ), with the std of the
+/// paired differences pooled over both ends and t Student's quantile of the job's confidence
+/// for dof 2(R − 1) (with one packing per end: √2·sim_std, the std of a difference of two
+/// independent runs, and the normal z). If it is, the record carries
+/// the mean shift and its standard error, which the fit adds to every cheap run. If not, or if a
+/// run failed so that packings cannot be paired, the sweep is rerun at the reference fidelity
+/// (keeping the reference runs made) and r.sweep then holds reference runs only.
+void multi_fidelity(RunContext& ctx, CoefficientResult& r, const Experiment& e, const ParamValues& base,
+                    const std::string& phase, std::string& note, double sim_std) {
+  const CalibrationSettings& s = ctx.settings;
+  FidelityRecord& f = r.fidelity;
+  const int R = s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates;
+  const auto [lo_it, hi_it] = std::minmax_element(r.sweep.begin(), r.sweep.end(),
+                                                  [](const SweepPoint& a, const SweepPoint& b) { return a.mu < b.mu; });
+  const SweepPoint low_ends[2] = {*lo_it, *hi_it};
+  for (const SweepPoint& p : r.sweep) f.low_runs += static_cast<int>(p.values.size());
+  const std::vector<SweepPoint> ref =
+      observe(ctx, r.pair, e, base, {low_ends[0].mu, low_ends[1].mu}, phase + ": reference fidelity", note, 0, R);
+  f.reference_runs += 2 * R;
+  bool paired = ref.size() == 2;
+  for (int j = 0; j < 2 && paired; ++j)
+    paired = static_cast<int>(ref[j].values.size()) == R && static_cast<int>(low_ends[j].values.size()) >= R;
+  double ss = 0;
+  for (int j = 0; j < 2 && paired; ++j) {
+    FidelityShift p;
+    p.mu = low_ends[j].mu;
+    p.reference = ref[j].values;
+    p.low.assign(low_ends[j].values.begin(), low_ends[j].values.begin() + R);
+    for (int k = 0; k < R; ++k) p.shift += (p.reference[k] - p.low[k]) / R;
+    for (int k = 0; k < R; ++k) ss += std::pow(p.reference[k] - p.low[k] - p.shift, 2);
+    f.points.push_back(p);
+  }
+  if (paired) {
+    const double sd = R > 1 ? std::sqrt(ss / (2.0 * (R - 1))) : std::sqrt(2.0) * sim_std;
+    for (FidelityShift& p : f.points) p.se = sd / std::sqrt(static_cast<double>(R));
+    f.difference = f.points[1].shift - f.points[0].shift;
+    f.difference_se = sd * std::sqrt(2.0 / R);
+    // The std comes from 2(R − 1) degrees of freedom: Student's t, not the normal z.
+    f.threshold = R > 1 ? t_from_confidence(s.confidence, 2 * (R - 1)) : ctx.z;
+    f.constant = std::abs(f.difference) <= f.threshold * f.difference_se;
+  }
+  const std::string shifts = paired ? "shift reference − cheap " + fmt(f.points[0].shift, 3) + " ± " + fmt(f.points[0].se, 2) +
+                                          " at " + fmt(f.points[0].mu) + ", " + fmt(f.points[1].shift, 3) + " ± " +
+                                          fmt(f.points[1].se, 2) + " at " + fmt(f.points[1].mu) + " (" + std::to_string(R) +
+                                          " common packings each)"
+                                    : "a reference or cheap run failed, so packings cannot be paired";
+  if (f.constant) {
+    f.shift = 0.5 * (f.points[0].shift + f.points[1].shift);
+    f.shift_se = f.points[0].se / std::sqrt(2.0);
+    f.verdict = "constant shift";
+    add(note, "multi-fidelity: sweep at stiffness scale " + fmt(f.low_stiffness_scale) + "; " + shifts +
+                  ": constant within " + fmt(f.threshold, 3) + "·se (difference " + fmt(f.difference, 3) + " ± " + fmt(f.difference_se, 2) +
+                  "); the cheap runs are shifted by " + fmt(f.shift, 3) + " ± " + fmt(f.shift_se, 2));
+    return;
+  }
+  f.verdict = "shift not constant: the sweep rerun at the reference fidelity";
+  add(note, "multi-fidelity: sweep at stiffness scale " + fmt(f.low_stiffness_scale) + "; " + shifts +
+                (paired ? ": not constant (difference " + fmt(f.difference, 3) + " ± " + fmt(f.difference_se, 2) + ")" : "") +
+                "; the sweep is rerun at the reference fidelity and the cheap runs are not used");
+  // The reference runs still missing: the inner values at every packing, the ends beyond R.
+  std::vector<double> inner;
+  for (const SweepPoint& p : r.sweep)
+    if (p.mu != low_ends[0].mu && p.mu != low_ends[1].mu) inner.push_back(p.mu);
+  std::vector<SweepPoint> full = observe(ctx, r.pair, e, base, inner, phase + ": sweep at the reference fidelity", note);
+  f.reference_runs += static_cast<int>(inner.size()) * s.replicates;
+  std::vector<SweepPoint> ends = ref;
+  if (R < s.replicates) {
+    const std::vector<SweepPoint> more = observe(ctx, r.pair, e, base, {low_ends[0].mu, low_ends[1].mu},
+                                                 phase + ": reference fidelity, more packings", note, R, s.replicates);
+    f.reference_runs += 2 * (s.replicates - R);
+    for (SweepPoint& p : ends)
+      for (const SweepPoint& m : more)
+        if (m.mu == p.mu) p.values.insert(p.values.end(), m.values.begin(), m.values.end());
+  }
+  for (SweepPoint& p : ends) {
+    double sum = 0;
+    for (double v : p.values) sum += v;
+    p.mean = sum / static_cast<double>(p.values.size());
+    full.push_back(p);
+  }
+  std::sort(full.begin(), full.end(), [](const SweepPoint& a, const SweepPoint& b) { return a.mu < b.mu; });
+  r.sweep = full;
 }
 
 std::string paper_comparison(const RunContext& ctx, const Experiment& e, const SurrogateFit* fit,
@@ -179,7 +277,10 @@ std::string paper_comparison(const RunContext& ctx, const Experiment& e, const S
 
 int planned_requests(const CalibrationSettings& s, const std::string& pair) {
   if (s.solver == "nlopt") return (s.max_evaluations + 2) * s.replicates;
-  return (static_cast<int>(sweep_for(s, pair, bounds_for(s, pair)).size()) + 1) * s.replicates;
+  const int reference = s.fidelity.enabled()
+                            ? 2 * (s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates)
+                            : 0;
+  return (static_cast<int>(sweep_for(s, pair, bounds_for(s, pair)).size()) + 1) * s.replicates + reference;
 }
 
 CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair, const Experiment& e,
@@ -214,11 +315,27 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
         add(note, "sweep value " + fmt(mu) + " lies outside the bounds [" + fmt(b.lo) + ", " + fmt(b.hi) + "]; it informs the fit only");
         break;
       }
-    r.sweep = observe(ctx, pair, e, base, sweep, phase + ": sweep", note);
+    // Multi-fidelity: the sweep's runs at the cheap fidelity, until a shift that is not
+    // constant sends them back to the reference.
+    Effects sweep_effects;
+    if (s.fidelity.enabled()) {
+      r.fidelity.used = true;
+      r.fidelity.low_stiffness_scale = s.fidelity.stiffness_scale;
+      sweep_effects["stiffness_scale"] = s.fidelity.stiffness_scale;
+    }
+    r.sweep = observe(ctx, pair, e, base, sweep, phase + (r.fidelity.used ? ": sweep at the cheap fidelity" : ": sweep"),
+                      note, 0, -1, sweep_effects);
     const std::size_t need = s.fit == "quadratic" ? 3 : 2;
     if (r.sweep.size() < need)
       throw SimulationError(phase + ": only " + std::to_string(r.sweep.size()) + " sweep values gave a result, the " +
                             s.fit + " fit needs " + std::to_string(need) + " (" + note + ")");
+    if (r.fidelity.used) {
+      int dof = 0;
+      const double sd = std::max(pooled_replicate_std(r.sweep, &dof), s.sim_std_floor);
+      multi_fidelity(ctx, r, e, base, phase, note, sd);
+      if (!r.fidelity.constant) sweep_effects.clear();
+    }
+    const double shift = r.fidelity.shift, shift_se = r.fidelity.shift_se;
     // The fit, root and interval from the sweep so far; `say` adds its words to the note
     // (the sequential design below repeats this silently and reports the last round).
     std::string fit_note;
@@ -226,7 +343,7 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
       fit_note.clear();
       std::vector<Sample> samples;
       for (const SweepPoint& p : r.sweep)
-        for (double v : p.values) samples.push_back({p.mu, v});
+        for (double v : p.values) samples.push_back({p.mu, v + shift});
       int dof = 0;
       double sd = pooled_replicate_std(r.sweep, &dof);
       std::string how = "pooled over the replicates of " + std::to_string(r.sweep.size()) + " values";
@@ -243,13 +360,14 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
       root_found = root.found;
       value = root.mu;
       // Common random numbers: every sweep value shares replicate k's packing offset, so the
-      // fitted level carries sim_std²/replicates beyond the regression variance.
-      const double se_eff = std::sqrt(t.se * t.se + r.sim_std * r.sim_std / r.replicates);
+      // fitted level carries sim_std²/replicates beyond the regression variance; a
+      // multi-fidelity shift adds its own standard error to the level.
+      const double se_eff = std::sqrt(t.se * t.se + r.sim_std * r.sim_std / r.replicates + shift_se * shift_se);
       iv = inverse_prediction_interval(fit, t.mean, se_eff, b.lo, b.hi, ctx.z);
     };
     analyse();
     if (s.interval_tolerance > 0) {
-      r.design = sequential_design(ctx, r, e, base, b, t, phase, note, fit, iv, value, analyse);
+      r.design = sequential_design(ctx, r, e, base, b, t, phase, note, fit, iv, value, analyse, sweep_effects);
     }
     add(note, fit_note);
   } else {
@@ -299,7 +417,7 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
   in.observable = s.observable;
   for (const SweepPoint& p : r.sweep) {
     in.mus.push_back(p.mu);
-    in.values.push_back(p.mean);
+    in.values.push_back(p.mean + r.fidelity.shift);
   }
   const Identifiability id = assess_identifiability(in);
   r.identifiable = id.identifiable;
@@ -324,12 +442,18 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
         observe(ctx, pair, e, base, {r.value}, phase + ": confirming run", failures, 0, r.replicates);
     add(note, failures);
     r.confirm = c.front().mean;
+    if (r.fidelity.used) r.fidelity.reference_runs += r.replicates;
     const double band = ctx.z * std::sqrt(t.se * t.se + r.sim_std * r.sim_std / r.replicates);
     if (r.identifiable && std::abs(r.confirm - t.mean) > band)
       add(note, "the confirming run gives " + fmt(r.confirm) + ", off the target " + fmt(t.mean) +
                     " by more than the noise band " + fmt(band, 3) + ": the surrogate does not hold near the root");
   }
-  add(note, paper_comparison(ctx, e, &fit, r.sweep, t.mean));
+  if (r.fidelity.used && r.fidelity.constant) {  // the sequential design may have added cheap runs
+    int low = 0;
+    for (const SweepPoint& p : r.sweep) low += static_cast<int>(p.values.size());
+    r.fidelity.low_runs = low;
+  }
+  add(note, paper_comparison(ctx, e, r.fidelity.used ? nullptr : &fit, r.sweep, t.mean));
   r.note = note;
   r.requests = ctx.sim.requests() - requests0;
   r.simulations = ctx.sim.simulations_run() - simulations0;

@@ -73,10 +73,26 @@ json calibration_json(const io::CalibrateJob& job, const calib::CalibrationResul
                 {"seed", job.dem.base_seed}, {"rolling_model", job.dem.rolling_model},
                 {"lever_arm", job.dem.lever_arm}, {"workers", job.dem.workers}};
   }
+  if (job.settings.fidelity.enabled()) {
+    j["settings"]["fidelity"] = {{"stiffness_scale", job.settings.fidelity.stiffness_scale},
+                                 {"reference_replicates", job.settings.fidelity.reference_replicates}};
+  }
   json coeffs = json::array();
   for (const calib::CoefficientResult& c : r.steps) {
     json sweep = json::array();
     for (const calib::SweepPoint& p : c.sweep) sweep.push_back({{"mu", p.mu}, {"values", p.values}, {"mean", p.mean}});
+    json fidelity = nullptr;
+    if (c.fidelity.used) {
+      const calib::FidelityRecord& f = c.fidelity;
+      json points = json::array();
+      for (const calib::FidelityShift& p : f.points) {
+        points.push_back({{"mu", p.mu}, {"reference", p.reference}, {"low", p.low}, {"shift_deg", p.shift}, {"se_deg", p.se}});
+      }
+      fidelity = {{"low_stiffness_scale", f.low_stiffness_scale}, {"points", points},
+                  {"difference_deg", f.difference}, {"difference_se_deg", f.difference_se}, {"threshold", f.threshold},
+                  {"constant", f.constant}, {"shift_deg", f.shift}, {"shift_se_deg", f.shift_se},
+                  {"verdict", f.verdict}, {"low_runs", f.low_runs}, {"reference_runs", f.reference_runs}};
+    }
     coeffs.push_back({{"pair", c.pair},
                       {"experiment", c.experiment},
                       {"value", c.value},
@@ -95,6 +111,7 @@ json calibration_json(const io::CalibrateJob& job, const calib::CalibrationResul
                       {"simulations", c.simulations},
                       {"replicates", c.replicates},
                       {"design", c.design},
+                      {"fidelity", fidelity},
                       {"sweep", sweep}});
   }
   j["coefficients"] = coeffs;
@@ -149,21 +166,44 @@ void write_calibration_report(const std::string& out_dir, const io::CalibrateJob
        << fmt(c.target_std_error, 2) << " | " << fmt(c.slope, 3) << " | " << c.replicates << " (" << c.design << ") | "
        << c.requests << " | " << c.note << " |\n";
   }
+  for (const calib::CoefficientResult& c : r.steps) {
+    if (!c.fidelity.used) continue;
+    const calib::FidelityRecord& f = c.fidelity;
+    md << "\n**Multi-fidelity, " << c.pair << " on " << c.experiment << ":** sweep at stiffness scale "
+       << fmt(f.low_stiffness_scale) << " (" << f.low_runs << " cheap runs), " << f.reference_runs
+       << " runs at the reference fidelity (confirming runs included). " << f.verdict << ".\n\n"
+       << "| mu | reference − cheap (deg) | packings |\n|---|---|---|\n";
+    for (const calib::FidelityShift& p : f.points)
+      md << "| " << fmt(p.mu) << " | " << fmt(p.shift, 3) << " ± " << fmt(p.se, 2) << " | " << p.reference.size() << " |\n";
+    md << "\nDifference of the two shifts " << fmt(f.difference, 3) << " ± " << fmt(f.difference_se, 2) << " (constant if within "
+       << fmt(f.threshold, 3) << " of its standard errors)"
+       << (f.constant ? "; shift applied " + fmt(f.shift, 3) + " ± " + fmt(f.shift_se, 2) : "") << ".\n";
+  }
   md << "\nResulting table: ";
   for (const auto& [pair, mu] : r.coefficients) md << pair << " " << fmt(mu) << "; ";
   md << "\n\n";
+  const double z = calib::z_from_confidence(job.settings.confidence);
   for (const calib::CoefficientResult& c : r.steps) {
     Plot p;
     p.title = c.pair + " on " + c.experiment;
     p.x_label = "rolling friction coefficient";
     p.y_label = "angle of repose (deg)";
-    Series reps{"replicates", {}, {}, "#7f7f7f", false, true};
+    // A multi-fidelity step draws its cheap runs with the shift added, and the reference runs.
+    const bool shifted = c.fidelity.used && c.fidelity.constant;
+    const double shift = c.fidelity.shift;
+    Series reps{shifted ? "cheap runs + shift" : "replicates", {}, {}, "#7f7f7f", false, true};
     Series means{"mean", {}, {}, "#1f77b4", false, true};
     for (const calib::SweepPoint& s : c.sweep) {
-      for (double v : s.values) reps.x.push_back(s.mu), reps.y.push_back(v);
-      means.x.push_back(s.mu), means.y.push_back(s.mean);
+      for (double v : s.values) reps.x.push_back(s.mu), reps.y.push_back(v + shift);
+      means.x.push_back(s.mu), means.y.push_back(s.mean + shift);
     }
     p.series = {reps, means};
+    if (shifted) {
+      Series ref{"reference runs", {}, {}, "#9467bd", false, true};
+      for (const calib::FidelityShift& f : c.fidelity.points)
+        for (double v : f.reference) ref.x.push_back(f.mu), ref.y.push_back(v);
+      p.series.push_back(ref);
+    }
     if (!c.sweep.empty()) {
       Series fit{"fit", {}, {}, "#ff7f0e", true, false};
       const double a = c.sweep.front().mu, b = c.sweep.back().mu;
@@ -174,7 +214,7 @@ void write_calibration_report(const std::string& out_dir, const io::CalibrateJob
       }
       if (!fit.x.empty()) p.series.push_back(fit);
     }
-    p.bands.push_back({c.target - 1.96 * c.target_std_error, c.target + 1.96 * c.target_std_error, "#d62728", "measured"});
+    p.bands.push_back({c.target - z * c.target_std_error, c.target + z * c.target_std_error, "#d62728", "measured"});
     p.x_spans.push_back({c.lo, c.hi});
     if (c.identifiable) p.vlines.push_back({c.value, "#2ca02c", "root"});
     const std::string file = "curve_" + c.pair + ".svg";

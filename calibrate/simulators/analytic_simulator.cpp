@@ -103,6 +103,12 @@ std::vector<Observation> AnalyticSimulator::evaluate(const std::vector<EvalReque
     for (const auto& [effect, value] : q.effects) {
       const auto slope = r.effect_slopes.find(effect);
       if (slope != r.effect_slopes.end()) a += slope->second * value;
+      const auto cross = r.effect_mu_slopes.find(effect);
+      if (cross == r.effect_mu_slopes.end()) continue;
+      for (const auto& [pair, unused] : r.slopes) {
+        const auto mu = q.params.find(pair);
+        if (mu != q.params.end()) a += cross->second * value * mu->second;
+      }
     }
     if (r.jitter_std > 0) {
       a += r.jitter_std * pseudo_normal(q.experiment + "|" + params_key(q.params) + params_key(q.effects), k);

@@ -22,6 +22,9 @@ struct AnalyticResponse {
   /// Stand-ins for effects (EvalRequest::effects): angle += slope · value of each effect the
   /// request switches on (absent at 0; a switch carries 1) (unit: deg per unit of the effect).
   std::map<std::string, double> effect_slopes;
+  /// Effects whose response depends on the coefficients: angle += slope · value · Σ mu over the
+  /// pairs of `slopes` (a fidelity whose shift is not constant, for instance) (unit: deg).
+  std::map<std::string, double> effect_mu_slopes;
 };
 
 class AnalyticSimulator : public Simulator {

@@ -2,6 +2,7 @@
 #include "calibrate/stats/distributions.h"
 
 #include <cmath>
+#include <numbers>
 #include <limits>
 
 namespace demcal::calib {
@@ -16,6 +17,28 @@ double z_from_confidence(double confidence) {
     (normal_cdf(m) < p ? a : b) = m;
   }
   return 0.5 * (a + b);
+}
+
+double t_from_confidence(double confidence, int dof) {
+  // P(|T| <= √dof·tan θ) as a function of θ in [0, π/2).
+  auto central = [dof](double theta) {
+    const double s = std::sin(theta), c2 = std::cos(theta) * std::cos(theta);
+    if (dof % 2 == 0) {  // sin θ (1 + ½cos²θ + (1·3)/(2·4)cos⁴θ + … up to cos^(dof−2)θ)
+      double term = 1, sum = 1;
+      for (int k = 2; k <= dof - 2; k += 2) sum += term *= c2 * (k - 1) / k;
+      return s * sum;
+    }
+    // (2/π)(θ + sin θ (cos θ + (2/3)cos³θ + … up to cos^(dof−2)θ)); dof = 1: 2θ/π
+    double term = std::cos(theta), sum = dof > 1 ? term : 0;
+    for (int k = 3; k <= dof - 2; k += 2) sum += term *= c2 * (k - 1) / k;
+    return 2 / std::numbers::pi * (theta + s * sum);
+  };
+  double a = 0, b = 0.5 * std::numbers::pi;
+  for (int k = 0; k < 200; ++k) {
+    const double m = 0.5 * (a + b);
+    (central(m) < confidence ? a : b) = m;
+  }
+  return std::sqrt(static_cast<double>(dof)) * std::tan(0.5 * (a + b));
 }
 
 double normal_two_sided(double alpha) { return z_from_confidence(1.0 - alpha); }

@@ -17,6 +17,10 @@ double z_from_confidence(double confidence);
 /// Two-sided normal quantile for a significance level: z with P(|Z| > z) = alpha
 /// (0.05 → 1.959964); z_from_confidence(1 − alpha).
 double normal_two_sided(double alpha);
+/// Two-sided Student-t quantile for a confidence level in (0, 1) and a whole number of degrees
+/// of freedom ≥ 1: t with P(|T| ≤ t) = confidence (0.95 and 2 → 4.302653). From the closed
+/// forms of P(|T| ≤ t) for whole dof (Abramowitz & Stegun 26.7.3–4), inverted by bisection.
+double t_from_confidence(double confidence, int dof);
 /// Upper tail of the χ² distribution, P(X > x) with `dof` degrees of freedom (x ≤ 0 → 1).
 double chi2_survival(double x, double dof);
 

@@ -48,6 +48,22 @@ TEST(Distributions, NormalQuantilesMatchTabulatedValues) {
   EXPECT_EQ(z_from_confidence(0.9), normal_two_sided(0.1));
 }
 
+TEST(Distributions, StudentQuantilesMatchTabulatedValues) {
+  // Two-sided 95 % and 99 % points of Student's t (e.g. Abramowitz & Stegun, Table 26.10).
+  EXPECT_NEAR(t_from_confidence(0.95, 1), 12.706205, 1e-5);
+  EXPECT_NEAR(t_from_confidence(0.95, 2), 4.302653, 1e-6);
+  EXPECT_NEAR(t_from_confidence(0.95, 3), 3.182446, 1e-6);
+  EXPECT_NEAR(t_from_confidence(0.95, 6), 2.446912, 1e-6);
+  EXPECT_NEAR(t_from_confidence(0.95, 10), 2.228139, 1e-6);
+  EXPECT_NEAR(t_from_confidence(0.99, 5), 4.032143, 1e-6);
+  // dof = 2 in closed form: P(|T| <= t) = t / sqrt(2 + t²); large dof tends to the normal.
+  const double t = t_from_confidence(0.9, 2);
+  EXPECT_NEAR(t / std::sqrt(2 + t * t), 0.9, 1e-12);
+  // Large dof: t − z → (z³ + z) / (4 dof) (Cornish–Fisher; the next term is ~1e-6 at 2000).
+  const double z = z_from_confidence(0.95);
+  EXPECT_NEAR(t_from_confidence(0.95, 2000) - z, (z * z * z + z) / (4 * 2000.0), 1e-5);
+}
+
 TEST(Distributions, NormalCdfInvertsTheQuantile) {
   EXPECT_NEAR(normal_cdf(0), 0.5, 1e-15);
   EXPECT_NEAR(normal_cdf(1.959964), 0.975, 1e-7);

@@ -225,6 +225,93 @@ TEST(Methods, ReplicatesUntilDetermined) {
   EXPECT_EQ(out.replicates, 2);
 }
 
+// Multi-fidelity. The cheap fidelity (stiffness_scale 0.001 as an effect on each request) lowers
+// every angle by 2° (slope −2000 per unit of scale) on the same packings: reference − cheap =
+// +2 exactly, up to the jitter that common packings do not remove. Over 60 packing seeds × the
+// three self pairs the test of constancy is a 95 % test of a true hypothesis: it must call the
+// shift constant in at least 90 % of the steps (binomial: 95 % ± 1.6 %), and where it does, the
+// shift must lie within 4 of its true standard deviations of 2 and the interval cover the root
+// as often as the single-fidelity coverage test requires. The runs at each fidelity are counted.
+TEST(Methods, MultiFidelityCorrectsAConstantShift) {
+  auto resp = responses();
+  constexpr double kJitter = 0.15, kCheap = 0.001, kShift = 2.0;
+  for (auto& [id, a] : resp) {
+    a.jitter_std = kJitter;
+    a.effect_slopes["stiffness_scale"] = -kShift / kCheap;
+  }
+  CalibrationSettings s;
+  s.replicates = 4;
+  s.fidelity.stiffness_scale = kCheap;
+  s.fidelity.reference_replicates = 2;
+  int steps = 0, constant = 0, covered = 0;
+  for (std::uint64_t seed = 0; seed < 60; ++seed) {
+    AnalyticSimulator sim(resp, 1000 * seed);
+    const CalibrationResult r = run_calibration(s, data_for(sim), sim);
+    for (const std::string pair : {"HT-HT", "SC-SC", "S-S"}) {
+      const CoefficientResult& c = step(r, pair);
+      const FidelityRecord& f = c.fidelity;
+      ASSERT_TRUE(f.used) << pair;
+      ASSERT_EQ(f.points.size(), 2u);
+      EXPECT_NEAR(f.threshold, 4.302653, 1e-5) << "Student's t, 95 %, dof 2(2 − 1)";
+      ++steps;
+      if (!f.constant) {
+        EXPECT_EQ(f.reference_runs, 4 * 4 + 4) << "the sweep rerun at the reference, and the confirming run";
+        continue;
+      }
+      ++constant;
+      EXPECT_EQ(f.verdict, "constant shift");
+      for (const FidelityShift& p : f.points) EXPECT_EQ(p.reference.size(), 2u);
+      // The shift is the mean of 2 ends × 2 packings of jitter differences, var 2 j² each:
+      // its std is j/√2 (the estimated se, from 2 dof, is too rough to be a tolerance).
+      EXPECT_NEAR(f.shift, kShift, 4 * kJitter / std::sqrt(2.0)) << pair << " seed " << seed;
+      EXPECT_EQ(f.low_runs, 4 * 4) << pair << ": the sweep, 4 values × 4 packings, at the cheap fidelity";
+      EXPECT_EQ(f.reference_runs, 2 * 2 + 4) << pair << ": 2 ends × 2 packings and the confirming run";
+      EXPECT_EQ(c.requests, f.low_runs + f.reference_runs) << pair;
+      const double aim = conditional_root(sim, c, r.coefficients);
+      covered += c.lo <= aim && aim <= c.hi ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(steps, 180);
+  EXPECT_GE(constant, 0.90 * steps);
+  EXPECT_GE(covered, 0.88 * constant);
+}
+
+// A shift that changes along the sweep (the cheap runs' slope halved: −40·mu per unit of the
+// effect, on HT-HT's slope of 80, is 7° across the sweep against a noise of tenths) must be
+// called not constant, and the sweep rerun at the reference fidelity: the step is then the
+// single-fidelity one, root and interval included.
+TEST(Methods, MultiFidelityFallsBackWhenTheShiftIsNotConstant) {
+  auto resp = responses();
+  constexpr double kCheap = 0.001;
+  for (auto& [id, a] : resp) {
+    a.jitter_std = 0.15;
+    a.effect_slopes["stiffness_scale"] = -2.0 / kCheap;
+    a.effect_mu_slopes["stiffness_scale"] = -40.0 / kCheap;
+  }
+  AnalyticSimulator sim(resp);
+  CalibrationSettings s;
+  s.replicates = 2;
+  s.fidelity.stiffness_scale = kCheap;
+  const CalibrationResult r = run_calibration(s, data_for(sim), sim);
+  const CoefficientResult& c = step(r, "HT-HT");
+  EXPECT_FALSE(c.fidelity.constant) << c.note;
+  EXPECT_NE(c.fidelity.verdict.find("not constant"), std::string::npos);
+  EXPECT_EQ(c.fidelity.shift, 0);
+  EXPECT_NEAR(c.fidelity.difference, 40.0 * (c.fidelity.points[1].mu - c.fidelity.points[0].mu),
+              4 * c.fidelity.difference_se);
+  for (const SweepPoint& p : c.sweep) EXPECT_EQ(p.values.size(), 2u);
+  EXPECT_EQ(c.fidelity.reference_runs, 4 * 2 + 2) << "the whole sweep and the confirming run at the reference";
+  const double aim = conditional_root(sim, c, r.coefficients);
+  EXPECT_LE(c.lo, aim) << c.note;
+  EXPECT_GE(c.hi, aim);
+  // The reference sweep is the single-fidelity one: the same root as without fidelity.
+  AnalyticSimulator plain_sim(resp);
+  CalibrationSettings plain = s;
+  plain.fidelity = {};
+  const CoefficientResult p = step(run_calibration(plain, data_for(plain_sim), plain_sim), "HT-HT");
+  EXPECT_DOUBLE_EQ(c.value, p.value);
+}
+
 TEST(Methods, DetailedWithNloptFindsTheRoots) {
   AnalyticSimulator sim(responses());
   CalibrationSettings s;
