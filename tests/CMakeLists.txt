@@ -56,15 +56,18 @@ demcal_test(cohesion_test unit dem/cohesion_test.cpp)
 
 # The closing loop on the synthetic sets with a hidden effect (examples/diagnose).
 foreach(t Diagnose.test_hidden_cohesion Diagnose.test_hidden_wall_rolling_friction
-          Diagnose.test_no_hidden_effect_adds_nothing Synth.test_the_example_data_are_what_synth_makes)
+          Diagnose.test_hidden_effect_from_liggghts Diagnose.test_no_hidden_effect_adds_nothing Synth.test_the_example_data_are_what_synth_makes)
   add_test(NAME diagnose.${t} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_diagnose.${t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/diagnose)
   set_tests_properties(diagnose.${t} PROPERTIES LABELS diagnose TIMEOUT 900
                        ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;OMP_WAIT_POLICY=PASSIVE")
 endforeach()
-# The two hidden-effect runs are the suite's long end-to-end runs (about 3.5 and 3 minutes of
-# both cores): `scripts/test --long` runs them, plain `scripts/test` leaves them out.
+# The three hidden-effect runs are the suite's long end-to-end runs (about 3.5, 3 and 1 minutes
+# of both cores; the third on the LIGGGHTS piles of examples/diagnose/peer, whose data file is
+# committed, so it needs no LIGGGHTS): `scripts/test --long` runs them, plain `scripts/test`
+# leaves them out.
 set_tests_properties(diagnose.Diagnose.test_hidden_cohesion diagnose.Diagnose.test_hidden_wall_rolling_friction
+                     diagnose.Diagnose.test_hidden_effect_from_liggghts
                      PROPERTIES LABELS "diagnose;long")
 
 # The service against a hostile client: the table of bad requests, the resource caps, the data

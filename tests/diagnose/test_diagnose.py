@@ -4,7 +4,9 @@ For each synthetic set, `demcal diagnose` must: detect a misfit above noise when
 hidden, rank the hidden effect first, add it, recover its parameter within the reported
 interval and bring every observable within noise; with no hidden effect it must report no
 significant misfit and add nothing. What was hidden is read from the synth job that made the
-data (examples/diagnose/synth-*.json); the diagnosis only ever sees the data file.
+data (examples/diagnose/synth-*.json), or for the set made by LIGGGHTS (data-peer.json) from
+the record its generator wrote (examples/diagnose/peer/hidden.json); the diagnosis only ever
+sees the data file.
 """
 import json
 import os
@@ -30,8 +32,7 @@ def diagnose(name, out):
 
 
 class Diagnose(unittest.TestCase):
-    def check_hidden(self, name):
-        hidden = load(os.path.join(EXAMPLES, f"synth-{name}.json"))["hidden"]
+    def check_hidden(self, name, hidden):
         data_text = open(os.path.join(EXAMPLES, f"data-{name}.json")).read()
         self.assertNotIn(hidden["effect"].split(":")[0], data_text, "the data must not name the hidden effect")
         with tempfile.TemporaryDirectory() as out:
@@ -53,10 +54,14 @@ class Diagnose(unittest.TestCase):
         self.assertGreaterEqual(d["after"]["p_value"], 0.05)
 
     def test_hidden_cohesion(self):
-        self.check_hidden("cohesion")
+        self.check_hidden("cohesion", load(os.path.join(EXAMPLES, "synth-cohesion.json"))["hidden"])
 
     def test_hidden_wall_rolling_friction(self):
-        self.check_hidden("wall")
+        self.check_hidden("wall", load(os.path.join(EXAMPLES, "synth-wall.json"))["hidden"])
+
+    def test_hidden_effect_from_liggghts(self):
+        """The same on piles of another engine (examples/diagnose/peer: LIGGGHTS-PUBLIC 3.8)."""
+        self.check_hidden("peer", load(os.path.join(EXAMPLES, "peer", "hidden.json")))
 
     def test_no_hidden_effect_adds_nothing(self):
         self.assertNotIn("hidden", load(os.path.join(EXAMPLES, "synth-none.json")))
