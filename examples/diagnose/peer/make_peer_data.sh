@@ -6,7 +6,8 @@
 #   examples/diagnose/peer/make_peer_data.sh [SYNTH_JOB]      (about 2 minutes on 2 cores)
 #
 # writes examples/diagnose/data-peer.json (the data set; nothing in it names the effect) and
-# examples/diagnose/peer/hidden.json (what was hidden, its value, and every run's numbers).
+# examples/diagnose/peer/hidden.json (what was hidden, its value, and every run's numbers);
+# with a SYNTH_JOB named, DATA= and HIDDEN= must say where to write instead.
 # One pile at a time, each with nice -n 10; the runs' folders are kept under WORK
 # (default: a temporary folder, removed at the end unless KEEP=1).
 #
@@ -20,6 +21,10 @@ set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/../../.." && pwd)"
 JOB=${1:-$ROOT/examples/diagnose/synth-wall.json}
+if [ $# -gt 0 ] && { [ -z "${DATA:-}" ] || [ -z "${HIDDEN:-}" ]; }; then
+  echo "make_peer_data.sh: with a synth job of your own, set DATA= and HIDDEN= (the defaults are the committed files)" >&2
+  exit 2
+fi
 DEMCAL=${DEMCAL:-$ROOT/build/demcal}
 LIGGGHTS=${LIGGGHTS:-liggghts}
 PY=${PYTHON:-python3}
