@@ -62,6 +62,13 @@ std::vector<LedgerPoint> EvaluationLedger::points_of(const std::string& model) c
   return out;
 }
 
+std::vector<bool> EvaluationLedger::differing_keys(const LedgerPoint& a, const LedgerPoint& b) const {
+  DEMCAL_ASSERT(a.reps.size() == keys_.size() && b.reps.size() == keys_.size(), "differing_keys: points of this ledger");
+  std::vector<bool> out(keys_.size());
+  for (size_t k = 0; k < keys_.size(); ++k) out[k] = a.reps[k] != b.reps[k];
+  return out;
+}
+
 Eigen::VectorXd EvaluationLedger::measured() const {
   Eigen::VectorXd y(static_cast<Eigen::Index>(keys_.size()));
   for (size_t k = 0; k < keys_.size(); ++k) y[static_cast<Eigen::Index>(k)] = keys_[k].y;

@@ -71,6 +71,11 @@ class EvaluationLedger {
   const LedgerPoint* find(const std::string& model, double mu, double q, double tol = 1e-12) const;
   /// Every recorded point of `model`, in evaluation order.
   std::vector<LedgerPoint> points_of(const std::string& model) const;
+  /// Per key, whether the replicates of `a` and `b` differ. Two points at the same declared
+  /// coefficients, one with an effect switched on, run the same jobs (same seeds, bit for bit:
+  /// the DEM is deterministic) on every experiment the effect does not reach, so the keys
+  /// that come back false are the observables the effect cannot move.
+  std::vector<bool> differing_keys(const LedgerPoint& a, const LedgerPoint& b) const;
 
   Eigen::VectorXd measured() const;  ///< y per key (unit: deg or mm)
   Eigen::VectorXd sim_std() const;   ///< pooled std of one run per key, with the floor (unit: deg or mm)

@@ -1,6 +1,6 @@
 // The closing loop's evaluation ledger (calibrate/diagnose/ledger.h): what it records per point,
-// how it finds points by model and coordinates, and the pooled noise and combined σ it gives,
-// each computed here from the recorded replicates.
+// how it finds points by model and coordinates, the pooled noise and combined σ it gives, each
+// computed here from the recorded replicates, and which keys two points' runs differ in.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -84,6 +84,20 @@ TEST(Ledger, PoolsTheNoiseOverEveryPointAndCombinesItWithTheMeasurement) {
   // Fitted χ² counts the fitted keys only.
   const Eigen::Vector3d pred(21.0, 11.0, 0.0);
   EXPECT_NEAR(ledger.fitted_chi2(pred), std::pow(1.0 / sig[0], 2) + std::pow(1.0 / sig[1], 2), 1e-12);
+}
+
+TEST(Ledger, KeysOfAnExperimentAnEffectDoesNotReachDoNotDiffer) {
+  // An effect point at the declared point's coefficients: A's runs change, B's are the same
+  // runs (the effect does not reach B), so only A's keys differ.
+  EvaluationLedger ledger = two_experiments(2);
+  const std::vector<std::string> ex = {"A", "A", "B", "B"};
+  const LedgerPoint d = ledger.record("", 0.05, 0, ex, {obs(19, 11), obs(21, 13), obs(24, 0), obs(26, 0)});
+  const LedgerPoint e = ledger.record("x", 0.05, 1, ex, {obs(19, 11.5), obs(21, 13), obs(24, 0), obs(26, 0)});
+  EXPECT_EQ(ledger.differing_keys(d, e), (std::vector<bool>{false, true, false}));
+  EXPECT_EQ(ledger.differing_keys(d, d), (std::vector<bool>{false, false, false}));
+  // One replicate is enough to differ.
+  const LedgerPoint f = ledger.record("x", 0.05, 2, ex, {obs(19, 11), obs(21, 13), obs(24, 0), obs(26.5, 0)});
+  EXPECT_EQ(ledger.differing_keys(d, f), (std::vector<bool>{false, false, true}));
 }
 
 TEST(Ledger, UnlistedObservableGetsTheDefaultFloor) {
