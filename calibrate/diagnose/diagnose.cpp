@@ -179,6 +179,8 @@ const Point& best_point(const EvaluationLedger& ledger, const std::vector<Point>
 struct Space {
   int m = 1;
   std::vector<Effect> effects;
+  /// Per effect, the ledger's keys it reaches (from its signature; empty: every key).
+  std::vector<std::vector<bool>> reach;
   Eigen::VectorXd lo, hi, x0;
   int dims() const { return m + static_cast<int>(effects.size()); }
   double off(size_t j) const { return effects[j].is_switch() ? 0.0 : effects[j].off; }
@@ -203,15 +205,21 @@ Eigen::VectorXd x_of(const Point& p, const Space& sp) {
   return x;
 }
 
-/// The affine response surface over the points' means.
+/// The affine response surface over the points' means; a key an effect does not reach has no
+/// slope in its parameter.
 AffineSurface affine_of(const std::vector<Point>& pts, const Space& sp) {
-  const Eigen::Index n = static_cast<Eigen::Index>(pts.size());
-  Eigen::MatrixXd X(n, sp.dims()), Y(n, pts.front().mean.size());
+  const Eigen::Index n = static_cast<Eigen::Index>(pts.size()), keys = pts.front().mean.size();
+  Eigen::MatrixXd X(n, sp.dims()), Y(n, keys);
   for (Eigen::Index i = 0; i < n; ++i) {
     X.row(i) = x_of(pts[static_cast<size_t>(i)], sp).transpose();
     Y.row(i) = pts[static_cast<size_t>(i)].mean.transpose();
   }
-  return fit_affine(X, Y);
+  Reach reach = Reach::Constant(keys, sp.dims(), true);
+  for (size_t j = 0; j < sp.reach.size(); ++j) {
+    if (sp.reach[j].empty()) continue;
+    for (Eigen::Index k = 0; k < keys; ++k) reach(k, sp.m + static_cast<Eigen::Index>(j)) = sp.reach[j][static_cast<size_t>(k)];
+  }
+  return fit_affine(X, Y, reach);
 }
 
 /// The effects of x's effect part, as PointRunner::eval takes them.
@@ -249,9 +257,10 @@ std::vector<Point> effect_points(const std::vector<Point>& pts, const std::strin
   return out;
 }
 
-/// The profile interval of the effect's parameter over every point of its model.
+/// The profile interval of the effect's parameter over every point of its model; `reach`: the
+/// keys the effect reaches (empty: all).
 ProfileInterval effect_profile(const EvaluationLedger& ledger, const std::vector<Point>& pts, const Effect& eff,
-                               const Bounds& mu_bounds, double chi2_quantile, int dof) {
+                               const std::vector<bool>& reach, const Bounds& mu_bounds, double chi2_quantile, int dof) {
   const Eigen::Index n = static_cast<Eigen::Index>(pts.size());
   Eigen::VectorXd mu(n), q(n);
   Eigen::MatrixXd Y(n, pts.front().mean.size());
@@ -272,7 +281,7 @@ ProfileInterval effect_profile(const EvaluationLedger& ledger, const std::vector
   spec.mu_hi = mu_bounds.hi;
   spec.chi2_quantile = chi2_quantile;
   spec.dof = dof;
-  return profile_interval(fit_profile_surface(mu, q, Y), ledger.measured(), ledger.weights(), spec);
+  return profile_interval(fit_profile_surface(mu, q, Y, reach), ledger.measured(), ledger.weights(), spec);
 }
 
 }  // namespace
@@ -312,11 +321,14 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
   out.coefficient_pairs = coefficient_pairs;
   const Eigen::VectorXd y = ledger.measured();
 
+  // The keys each candidate reaches, from its signature (step 2).
+  std::map<std::string, std::vector<bool>> reach_of;
   // The space of a model with `effects` switched on, started at the declared optimum `c0`.
   auto space_of = [&](const std::vector<Effect>& effects, const Eigen::VectorXd& c0) {
     Space sp;
     sp.m = m;
     sp.effects = effects;
+    for (const Effect& e : effects) sp.reach.push_back(reach_of.count(e.name) ? reach_of.at(e.name) : std::vector<bool>{});
     const int d = sp.dims();
     sp.lo.resize(d);
     sp.hi.resize(d);
@@ -406,11 +418,14 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
       effect_of[e.name] = e;
       CandidateResult c;
       describe(c, e);
-      const Space sp = space_of({e}, c_star);
       const double q1 = e.is_switch() ? 1.0 : (e.off + e.step <= e.hi ? e.off + e.step : e.off - e.step);
       std::vector<Point>& pts = model_points[e.name];
       pts = declared;
       pts.push_back(runner.eval(c_star, {{e.name, q1}}, "signature of " + e.name));
+      // The signature runs at the declared optimum's coefficients: where they equal its runs,
+      // the effect does not reach the experiment.
+      reach_of[e.name] = ledger.differing_keys(star, pts.back());
+      const Space sp = space_of({e}, c_star);
       const AffineSurface f = affine_of(pts, sp);
       const Eigen::VectorXd sig = ledger.sigma();
       double norm = 0;
@@ -538,7 +553,7 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
         lo = std::min(q, q - z * sd);
         hi = std::max(q, q + z * sd);
         if (profiled && m == 1) {
-          const ProfileInterval iv = effect_profile(ledger, pts, e, s.bounds, z * z, dof);
+          const ProfileInterval iv = effect_profile(ledger, pts, e, sp.reach[j], s.bounds, z * z, dof);
           lo = std::min(lo, iv.lo);
           hi = std::max(hi, iv.hi);
         }

@@ -17,6 +17,10 @@
 //     coefficients together with the effect's parameter (bounded); its χ² on the fitted
 //     experiments and BIC = χ² + k ln n (k = m declared + 1 per effect, a switch counting as
 //     one). Ranked by BIC; the best must improve the declared model's BIC by `min_delta_bic`.
+//     The signature's runs also say which experiments the effect reaches: where they equal
+//     the declared optimum's runs (same coefficients, same seeds), the effect leaves the job
+//     unchanged, and every surface of its model gives those observables no term in its
+//     parameter (response_surface.h).
 //     Two-term additions: when the best single one leaves the fitted χ² above noise (p < α
 //     after its linearised refit), every pair of the best `pair_pool` candidates is refitted
 //     the same way from the two signatures (k = m + 2); the best pair is refined instead when

@@ -26,10 +26,11 @@ struct Case {
 };
 
 /// Six experiments of the paper's species; each angle responds to the pairs of its species
-/// (slope 40 deg per unit) and to the effects `e0`, `e1` with per-experiment slopes; measured =
-/// the response at coefficient `mu` (every pair) with the effects at `q0`, `q1`.
+/// (slope 40 deg per unit; at zero and levelling off past `saturation` when that is > 0) and to
+/// the effects `e0`, `e1` with per-experiment slopes; measured = the response at coefficient
+/// `mu` (every pair) with the effects at `q0`, `q1`.
 Case make_case(const std::string& e0, const std::string& e1, double q0, double q1,
-               const std::map<std::string, double>& mu_of = {}) {
+               const std::map<std::string, double>& mu_of = {}, double saturation = 0) {
   Case c;
   c.data = load_measured_data(kPaper);
   c.data.experiments.clear();
@@ -44,12 +45,14 @@ Case make_case(const std::string& e0, const std::string& e1, double q0, double q
     e.composition = exps[i].second;
     AnalyticResponse r;
     r.noise_std = kNoise;
-    double truth = r.base;
+    r.saturation = saturation;
+    ParamValues at;
     for (const std::string& pair : c.data.pair_names()) {
       if (!detail::involves(e, pair)) continue;
       r.slopes[pair] = 40;
-      truth += 40 * (mu_of.count(pair) ? mu_of.at(pair) : 0.05);
+      at[pair] = mu_of.count(pair) ? mu_of.at(pair) : 0.05;
     }
+    double truth = AnalyticSimulator({{e.id, r}}).expected(e.id, at);
     r.effect_slopes[e0] = s0[i];
     r.effect_slopes[e1] = s1[i];
     truth += s0[i] * q0 + s1[i] * q1;
@@ -98,6 +101,34 @@ TEST(Loop, HiddenSingleEffectIsAdded) {
   EXPECT_GE(r.after.hi, q0);
   EXPECT_TRUE(r.within_noise_after);
   EXPECT_GE(r.after.p_fitted, 0.05);
+}
+
+TEST(Loop, EffectThatReachesSomeExperimentsIsRecoveredWhereTheOthersBend) {
+  // The hidden effect moves only D, E and F; every angle saturates in the coefficient (scale
+  // 0.05), so the surfaces' lines in it bend away from A, B and C along the refinement, where
+  // the coefficient and the effect move together. A, B and C's runs are the declared ones at
+  // every effect point: the loop must find that from the signature and still fit the effect
+  // on D, E and F (were the reach turned round, the effect would have no slope anywhere).
+  const std::vector<std::string> names = two_effects(load_measured_data(kPaper));
+  ASSERT_EQ(names.size(), 2u);
+  const MeasuredDataSet paper = load_measured_data(kPaper);
+  const Effect e0 = find_effect(paper.raw, names[0]);
+  const double q0 = e0.off + 0.7 * (e0.hi - e0.off), per_range = 1 / (e0.hi - e0.lo);
+  Case c = make_case(names[0], names[1], 0.0, 0.0, {}, 0.05);
+  const std::map<std::string, double> reach = {{"A", 0}, {"B", 0}, {"C", 0}, {"D", 6}, {"E", -4}, {"F", 3}};
+  for (Experiment& e : c.data.experiments) {
+    AnalyticResponse& r = c.responses[e.id];
+    r.effect_slopes.clear();
+    if (reach.at(e.id) != 0) r.effect_slopes[names[0]] = reach.at(e.id) * per_range;  // deg over the whole range
+    for (auto& [o, obs] : e.observed) obs.mean += reach.at(e.id) * per_range * q0;
+  }
+  AnalyticSimulator sim(c.responses, 1);
+  const DiagnosisResult r = run_diagnosis(settings_for({names[0]}), c.data, sim);
+  EXPECT_TRUE(r.misfit);
+  EXPECT_EQ(r.added, names[0]);
+  EXPECT_LE(r.after.lo, q0);
+  EXPECT_GE(r.after.hi, q0);
+  EXPECT_TRUE(r.within_noise_after);
 }
 
 TEST(Loop, HiddenPairIsAdded) {

@@ -1,11 +1,13 @@
 // The closing loop's profile interval (calibrate/diagnose/profile_interval.h) on surfaces whose
 // profiled χ² has a closed form: linear and quadratic in the parameter, with the coefficient
 // refitted (the interval widens by √2 when the coefficient can take up half of the misfit), the
-// threshold inflated by χ²_min/dof, a clamped coefficient, and a side left open by the points.
+// threshold inflated by χ²_min/dof, a clamped coefficient, a side left open by the points, and an
+// observable the parameter does not reach, curved in the coefficient, on the loop's ridge of points.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "calibrate/diagnose/profile_interval.h"
 #include "calibrate/stats/distributions.h"
@@ -123,6 +125,50 @@ TEST(ProfileInterval, HeldOutRowsDoNotCount) {
   const ProfileInterval iv = profile_interval(p.surface, p.y, p.w, spec(0, 10, 0, 20, 10));
   EXPECT_NEAR(iv.q_best, 5.0, 1e-12);
   EXPECT_NEAR(iv.hi, 5 + kZ * 0.5, 10.0 / 400);
+}
+
+TEST(ProfileInterval, CurvatureOfAnObservableTheParameterDoesNotReachLeavesTheTruthInside) {
+  // The points of a refinement (mu falls as q rises, the last interval point far down in mu).
+  // Observable U = 10 + 100 mu − 500 mu² (σ 0.2) belongs to an experiment q does not reach;
+  // R = 5 + 20 mu + 10 q (σ 0.1) to one it does. Measured: both at the truth mu = 0.1, q = 0.35.
+  const std::vector<double> mus = {0.05, 0.1, 0.1166, 0.0949, 0.0866, 0.0866, 0.0682, 0.063, 0.0595, 0.097, 0.0377};
+  const std::vector<double> qs = {0.093, 0.093, 0.093, 0.093, 0.093, 0.193, 0.2255, 0.2529, 0.2618, 0.1529, 0.3529};
+  auto U = [](double mu) { return 10 + 100 * mu - 500 * mu * mu; };
+  auto R = [](double mu, double q) { return 5 + 20 * mu + 10 * q; };
+  const double mu_true = 0.1, q_true = 0.35, sU = 0.2, sR = 0.1;
+  const auto n = static_cast<Eigen::Index>(mus.size());
+  Eigen::VectorXd mu(n), q(n);
+  Eigen::MatrixXd Y(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    mu[i] = mus[static_cast<size_t>(i)];
+    q[i] = qs[static_cast<size_t>(i)];
+    Y.row(i) << U(mu[i]), R(mu[i], q[i]);
+  }
+  const Eigen::Vector2d y(U(mu_true), R(mu_true, q_true));
+  RowWeights w;
+  w.sigma = Eigen::Vector2d(sU, sR);
+  w.use = {true, true};
+  ProfileSpec sp = spec(q.minCoeff(), q.maxCoeff(), 0.0, 0.6, 10);
+  sp.mu_lo = 0.005;
+  sp.mu_hi = 0.2;
+  // U is fitted by its line a + b mu: mu is set where the line meets U's measurement,
+  // q̂ = (y_R − 5 − 20 mû) / 10, and with mu refitted χ²(q) = (10 (q − q̂))² / (σ_R² + (20 σ_U / b)²).
+  const ProfileSurface reached = fit_profile_surface(mu, q, Y, {false, true});
+  const double a = reached.B(0, 0), b = reached.B(1, 0);
+  const double mu_hat = (y[0] - a) / b, q_hat = (y[1] - 5 - 20 * mu_hat) / 10;
+  const double half = kZ * std::sqrt(sR * sR + std::pow(20 * sU / b, 2)) / 10;
+  ASSERT_LT(q_hat - half, q_true);
+  ASSERT_GT(q_hat + half, q.maxCoeff());  // the evaluated points do not close the upper side
+  const ProfileInterval iv = profile_interval(reached, y, w, sp);
+  const double cell = (q.maxCoeff() - q.minCoeff()) / sp.grid;
+  EXPECT_NEAR(iv.lo, q_hat - half, cell);
+  EXPECT_TRUE(iv.open_hi);
+  EXPECT_EQ(iv.hi, 0.6);
+  EXPECT_LE(iv.lo, q_true);
+  // Fitted freely, U's curvature in mu is handed to q along the ridge, and the interval closes
+  // below the truth.
+  const ProfileInterval free = profile_interval(fit_profile_surface(mu, q, Y), y, w, sp);
+  EXPECT_LT(free.hi, q_true);
 }
 
 }  // namespace
