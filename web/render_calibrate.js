@@ -80,12 +80,21 @@ function curveChart(view, k, z, confPct) {
       fitPts.push([mu, k.fit_coefficients.reduce((acc, co, p) => acc + co * mu ** p, 0)]);
     }
   }
+  // A multi-fidelity step (k.fidelity): its sweep ran at the cheap fidelity; with a constant
+  // shift the fit is the cheap runs + shift, so they are drawn shifted, beside the reference runs.
+  const fid = k.fidelity;
+  const shift = fid?.constant ? fid.shift_deg : 0;
   const series = [
-    { label: 'replicates', color: '#7f7f7f', points: sweep.flatMap((s) => (s.values || []).map((v) => [s.mu, v])), size: 6 },
-    { label: 'mean', color: '#1f77b4', points: sweep.map((s) => [s.mu, s.mean]), size: 9 },
+    { label: fid?.constant ? `cheap runs + shift ${fmt(shift, 3)}` : 'replicates', color: '#7f7f7f',
+      points: sweep.flatMap((s) => (s.values || []).map((v) => [s.mu, v + shift])), size: 6 },
+    { label: 'mean', color: '#1f77b4', points: sweep.map((s) => [s.mu, s.mean + shift]), size: 9 },
     poly ? { label: `fit (${polyKind})`, color: '#ff7f0e', line: true, points: fitPts }
       : { label: 'means (joined)', color: '#ff7f0e', line: true, dash: [6, 4], dots: false, points: sweep.map((s) => [s.mu, s.mean]) },
   ];
+  if (fid?.constant) {
+    series.push({ label: 'reference runs', color: '#9467bd', size: 8,
+      points: (fid.points || []).flatMap((p) => (p.reference || []).map((v) => [p.mu, v])) });
+  }
   if (isNum(k.confirm_deg) && isNum(k.value)) series.push({ label: 'confirming run', color: '#2ca02c', points: [[k.value, k.confirm_deg]], size: 11, fill: '#2ca02c' });
   const t = k.target_deg, se = k.target_std_error_deg;
   const banded = isNum(t) && isNum(se) && isNum(z);
@@ -93,6 +102,9 @@ function curveChart(view, k, z, confPct) {
     isNum(t) ? `red: measured ${fmt(t)} deg${banded ? ` ± ${fmt(z * se, 2)} (${fmt(confPct)} %, z = ${fmt(z, 3)})` : ''}` : null,
     isNum(lo) && isNum(hi) ? `green span: interval [${fmt(lo)}, ${fmt(hi)}]` : null,
     isNum(k.value) ? `${k.identifiable ? 'green line: root' : 'grey dashed line: value kept (not determined)'} μr = ${fmt(k.value)}` : null,
+    fid ? `multi-fidelity (sweep at stiffness × ${fmt(fid.low_stiffness_scale)}): ${fid.verdict}; shift reference − cheap `
+      + (fid.points || []).map((p) => `${fmt(p.shift_deg, 3)} ± ${fmt(p.se_deg, 2)} at ${fmt(p.mu)}`).join(', ')
+      + `; ${fid.low_runs} cheap and ${fid.reference_runs} reference runs` : null,
   ].filter(Boolean).join('; ');
   view.charts.add(xyChart(fig, {
     xLabel: `μr ${k.pair} (–)`, yLabel: 'angle of repose (deg)', series, note,

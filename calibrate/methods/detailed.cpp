@@ -21,7 +21,7 @@
 //    ends on the same packings; a shift that is constant over the sweep within its noise is
 //    added to every cheap run and its standard error to the interval's band, one that is not
 //    sends the sweep back to the reference fidelity (multi_fidelity below). The confirming
-//    run is always at the reference;
+//    run is always at the reference, with the reference packings;
 //  * nlopt: NLopt on the simulator itself (solvers/root_nlopt.cpp), the interval from a local
 //    linear fit of the points it evaluated.
 // Where the data set carries the paper's printed fit for the experiment, the step's note
@@ -222,10 +222,12 @@ void multi_fidelity(RunContext& ctx, CoefficientResult& r, const Experiment& e, 
   add(note, "multi-fidelity: sweep at stiffness scale " + fmt(f.low_stiffness_scale) + "; " + shifts +
                 (paired ? ": not constant (difference " + fmt(f.difference, 3) + " ± " + fmt(f.difference_se, 2) + ")" : "") +
                 "; the sweep is rerun at the reference fidelity and the cheap runs are not used");
-  // The reference runs still missing: the inner values at every packing, the ends beyond R.
+  // The reference runs still missing: the inner values at every packing, the ends beyond R
+  // (and the confirming run at every packing instead of R).
   std::vector<double> inner;
   for (const SweepPoint& p : r.sweep)
     if (p.mu != low_ends[0].mu && p.mu != low_ends[1].mu) inner.push_back(p.mu);
+  ctx.plan(static_cast<int>(inner.size()) * s.replicates + 3 * (s.replicates - R));
   std::vector<SweepPoint> full = observe(ctx, r.pair, e, base, inner, phase + ": sweep at the reference fidelity", note);
   f.reference_runs += static_cast<int>(inner.size()) * s.replicates;
   std::vector<SweepPoint> ends = ref;
@@ -277,10 +279,11 @@ std::string paper_comparison(const RunContext& ctx, const Experiment& e, const S
 
 int planned_requests(const CalibrationSettings& s, const std::string& pair) {
   if (s.solver == "nlopt") return (s.max_evaluations + 2) * s.replicates;
-  const int reference = s.fidelity.enabled()
-                            ? 2 * (s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates)
-                            : 0;
-  return (static_cast<int>(sweep_for(s, pair, bounds_for(s, pair)).size()) + 1) * s.replicates + reference;
+  const int sweep = static_cast<int>(sweep_for(s, pair, bounds_for(s, pair)).size());
+  if (!s.fidelity.enabled()) return (sweep + 1) * s.replicates;
+  // Cheap sweep, the two reference ends and the confirming run on the reference packings.
+  const int R = s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates;
+  return sweep * s.replicates + 3 * R;
 }
 
 CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair, const Experiment& e,
@@ -438,12 +441,16 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
 
   if (s.solver == "surrogate") {
     std::string failures;
+    // A multi-fidelity step confirms with its reference packings: the few runs at the reference.
+    const int confirm_runs = r.fidelity.used && r.fidelity.constant && !r.fidelity.points.empty()
+                                 ? static_cast<int>(r.fidelity.points.front().reference.size())
+                                 : r.replicates;
     const std::vector<SweepPoint> c =
-        observe(ctx, pair, e, base, {r.value}, phase + ": confirming run", failures, 0, r.replicates);
+        observe(ctx, pair, e, base, {r.value}, phase + ": confirming run", failures, 0, confirm_runs);
     add(note, failures);
     r.confirm = c.front().mean;
-    if (r.fidelity.used) r.fidelity.reference_runs += r.replicates;
-    const double band = ctx.z * std::sqrt(t.se * t.se + r.sim_std * r.sim_std / r.replicates);
+    if (r.fidelity.used) r.fidelity.reference_runs += confirm_runs;
+    const double band = ctx.z * std::sqrt(t.se * t.se + r.sim_std * r.sim_std / confirm_runs);
     if (r.identifiable && std::abs(r.confirm - t.mean) > band)
       add(note, "the confirming run gives " + fmt(r.confirm) + ", off the target " + fmt(t.mean) +
                     " by more than the noise band " + fmt(band, 3) + ": the surrogate does not hold near the root");

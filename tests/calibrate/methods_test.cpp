@@ -265,7 +265,7 @@ TEST(Methods, MultiFidelityCorrectsAConstantShift) {
       // its std is j/√2 (the estimated se, from 2 dof, is too rough to be a tolerance).
       EXPECT_NEAR(f.shift, kShift, 4 * kJitter / std::sqrt(2.0)) << pair << " seed " << seed;
       EXPECT_EQ(f.low_runs, 4 * 4) << pair << ": the sweep, 4 values × 4 packings, at the cheap fidelity";
-      EXPECT_EQ(f.reference_runs, 2 * 2 + 4) << pair << ": 2 ends × 2 packings and the confirming run";
+      EXPECT_EQ(f.reference_runs, 2 * 2 + 2) << pair << ": 2 ends × 2 packings and the confirming run on the same 2";
       EXPECT_EQ(c.requests, f.low_runs + f.reference_runs) << pair;
       const double aim = conditional_root(sim, c, r.coefficients);
       covered += c.lo <= aim && aim <= c.hi ? 1 : 0;
