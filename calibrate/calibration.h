@@ -90,6 +90,13 @@ struct CoefficientResult {
   double value = 0;                   ///< the root / best value (unit: dimensionless)
   double lo = 0, hi = 0;              ///< confidence interval, within bounds (unit: dimensionless)
   bool identifiable = true;           ///< false: "not determined by these data"; [lo, hi] is the range allowed
+  /// Identifiable, but no root in bounds and the interval reaching a bound: the data bound the
+  /// coefficient from one side only (the value is where the fit comes nearest the target).
+  bool one_sided = false;
+  /// "determined", "bounded on one side only" or "not determined by these data".
+  std::string status() const {
+    return !identifiable ? "not determined by these data" : one_sided ? "bounded on one side only" : "determined";
+  }
   std::string note;                   ///< e.g. why not determined, bound hits, paper inconsistencies
   double sim_std = 0;                 ///< simulation std of one run (unit: deg)
   double slope = 0;                   ///< d observable / d mu at the root (unit: deg)

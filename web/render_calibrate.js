@@ -20,7 +20,7 @@ export async function render(view, c) {
   const tableRows = Object.entries(c.table || {}).map(([pair, v]) => [pair, num(v)]);
   const coefRows = c.coefficients.map((k) => [k.pair, k.experiment, num(k.value),
     `[${fmt(k.interval?.[0])}, ${fmt(k.interval?.[1])}]`,
-    h('span', { class: k.identifiable ? 'ok-text' : 'warn-text' }, k.status || (k.identifiable ? 'determined' : 'not determined')),
+    h('span', { class: k.identifiable && !k.one_sided ? 'ok-text' : 'warn-text' }, k.status || (k.identifiable ? 'determined' : 'not determined')),
     `${fmt(k.target_deg)} ± ${fmt(k.target_std_error_deg, 2)}`, num(k.slope_deg, 3), k.fit || '',
     k.note ? h('details', { class: 'note' }, h('summary', null, 'note'), k.note) : '']);
   const curves = h('div', { class: 'grid' });

@@ -427,6 +427,11 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
   r.lo = id.lo;
   r.hi = id.hi;
   r.value = root_found || id.identifiable ? value : 0.5 * (id.lo + id.hi);
+  r.one_sided = r.identifiable && !root_found && (r.lo <= b.lo || r.hi >= b.hi);
+  if (r.one_sided)
+    add(note, "bounded on one side only: no root in bounds, and the interval reaches the " +
+                  std::string(r.lo <= b.lo ? "lower" : "upper") + " bound; the data say only mu " +
+                  (r.lo <= b.lo ? "<= " + fmt(r.hi) : ">= " + fmt(r.lo)));
   r.slope = fit.derivative(r.value);
   r.fit = fit.describe();
   r.fit_coefficients = fit.coefficients;

@@ -98,7 +98,8 @@ json calibration_json(const io::CalibrateJob& job, const calib::CalibrationResul
                       {"value", c.value},
                       {"interval", {c.lo, c.hi}},
                       {"identifiable", c.identifiable},
-                      {"status", c.identifiable ? "determined" : "not determined by these data"},
+                      {"status", c.status()},
+                      {"one_sided", c.one_sided},
                       {"note", c.note},
                       {"target_deg", c.target},
                       {"target_std_error_deg", c.target_std_error},
@@ -162,7 +163,7 @@ void write_calibration_report(const std::string& out_dir, const io::CalibrateJob
   md << "## Coefficients\n\n| pair | experiment | value | interval | status | target (deg) | slope (deg per unit) | packings per value | evaluations | note |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const calib::CoefficientResult& c : r.steps) {
     md << "| " << c.pair << " | " << c.experiment << " | " << fmt(c.value) << " | [" << fmt(c.lo) << ", " << fmt(c.hi) << "] | "
-       << (c.identifiable ? "determined" : "**not determined by these data**") << " | " << fmt(c.target) << " ± "
+       << (c.identifiable && !c.one_sided ? c.status() : "**" + c.status() + "**") << " | " << fmt(c.target) << " ± "
        << fmt(c.target_std_error, 2) << " | " << fmt(c.slope, 3) << " | " << c.replicates << " (" << c.design << ") | "
        << c.requests << " | " << c.note << " |\n";
   }

@@ -16,7 +16,8 @@ int run_calibrate(const CalibrateOptions& o) {
   if (rc != 0) return rc;
   for (const json& c : result["coefficients"]) {
     std::printf("%-6s %-10s %s %.4f  [%.4f, %.4f]  %s\n", c["pair"].get<std::string>().c_str(),
-                c["experiment"].get<std::string>().c_str(), c["identifiable"].get<bool>() ? "root" : "n/d ",
+                c["experiment"].get<std::string>().c_str(),
+                !c["identifiable"].get<bool>() ? "n/d " : c.value("one_sided", false) ? "1-sd" : "root",
                 c["value"].get<double>(), c["interval"][0].get<double>(), c["interval"][1].get<double>(),
                 c["note"].get<std::string>().c_str());
   }

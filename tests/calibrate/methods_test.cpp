@@ -225,6 +225,33 @@ TEST(Methods, ReplicatesUntilDetermined) {
   EXPECT_EQ(out.replicates, 2);
 }
 
+// A target just beyond what the bounds reach but within the noise band (noise-free responses,
+// the simulation std at its floor 0.1°: band z·sqrt(se² + 0.1²/2) = 0.28° against HT-HT's
+// 80°/unit × 0.003 = 0.24° past the upper bound) has no root in bounds and an interval that
+// ends at the bound: the coefficient is bounded on one side only, and says so.
+TEST(Methods, NoRootAndAnIntervalAtTheBoundIsOneSided) {
+  auto resp = responses();
+  for (auto& [id, a] : resp) a.noise_std = 0;
+  AnalyticSimulator sim(resp);
+  CalibrationSettings s;
+  ParamValues beyond = kTruth;
+  beyond["HT-HT"] = s.default_bounds.hi + 0.003;
+  const double se = kMeasStd / std::sqrt(6.0), z = 1.959963984540054;
+  ASSERT_LT(80 * 0.003, z * std::sqrt(se * se + 0.1 * 0.1 / 2));
+  const CoefficientResult c = step(run_calibration(s, data_for(sim, beyond), sim), "HT-HT");
+  EXPECT_TRUE(c.identifiable) << c.note;
+  EXPECT_TRUE(c.one_sided) << c.note;
+  EXPECT_EQ(c.status(), "bounded on one side only");
+  EXPECT_DOUBLE_EQ(c.hi, s.default_bounds.hi);
+  EXPECT_GT(c.lo, s.default_bounds.lo);
+  EXPECT_NE(c.note.find("the data say only mu >= "), std::string::npos) << c.note;
+  // Inside the bounds the same step has its root and is determined.
+  AnalyticSimulator sim2(resp);
+  const CoefficientResult in = step(run_calibration(s, data_for(sim2), sim2), "HT-HT");
+  EXPECT_FALSE(in.one_sided);
+  EXPECT_EQ(in.status(), "determined");
+}
+
 // Multi-fidelity. The cheap fidelity (stiffness_scale 0.001 as an effect on each request) lowers
 // every angle by 2° (slope −2000 per unit of scale) on the same packings: reference − cheap =
 // +2 exactly, up to the jitter that common packings do not remove. Over 60 packing seeds × the
