@@ -101,7 +101,8 @@ function curveChart(view, k, z, confPct) {
   const note = [
     isNum(t) ? `red: measured ${fmt(t)} deg${banded ? ` ± ${fmt(z * se, 2)} (${fmt(confPct)} %, z = ${fmt(z, 3)})` : ''}` : null,
     isNum(lo) && isNum(hi) ? `green span: interval [${fmt(lo)}, ${fmt(hi)}]` : null,
-    isNum(k.value) ? `${k.identifiable ? 'green line: root' : 'grey dashed line: value kept (not determined)'} μr = ${fmt(k.value)}` : null,
+    isNum(k.value) ? `${!k.identifiable ? 'grey dashed line: value kept (not determined)'
+      : k.one_sided ? 'green line: nearest the target (no root in bounds)' : 'green line: root'} μr = ${fmt(k.value)}` : null,
     fid ? `multi-fidelity (sweep at stiffness × ${fmt(fid.low_stiffness_scale)}): ${fid.verdict}; shift reference − cheap `
       + (fid.points || []).map((p) => `${fmt(p.shift_deg, 3)} ± ${fmt(p.se_deg, 2)} at ${fmt(p.mu)}`).join(', ')
       + `; ${fid.low_runs} cheap and ${fid.reference_runs} reference runs` : null,

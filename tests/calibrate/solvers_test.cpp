@@ -151,7 +151,7 @@ TEST(Identifiability, SteepResponseIsDeterminedAndWideNoiseIsNot) {
 // The NLopt solver on the analytic simulator: root within the noise, common random numbers,
 // cancellation passing through NLopt unchanged.
 struct NloptFixture {
-  AnalyticSimulator sim{{{"HT-Al", {18, {{"HT-HT", 80}}, 0, 0.3, 0, 0.2, {}}}}};
+  AnalyticSimulator sim{{{"HT-Al", {18, {{"HT-HT", 80}}, 0, 0.3, 0, 0.2, {}, {}}}}};
   int batches = 0;
   std::vector<std::vector<double>> observe(const std::vector<double>& mus, int replicates) {
     std::vector<EvalRequest> batch;
