@@ -24,11 +24,14 @@ export function drawEvaluations(card, charts, { id, job, doc, evals }) {
     const x = variedValue(e);
     if (e.ok === false || !isNum(e.angle)) { failed++; continue; }
     if (!isNum(x)) { unplotted++; continue; }
-    const key = `${e.experiment}\u0000${e.varied}`;
-    if (!groups.has(key)) groups.set(key, { experiment: e.experiment, varied: e.varied, points: [] });
+    // Runs with effects switched on (a multi-fidelity step's cheap runs: stiffness_scale) are a
+    // series of their own, so that they are not read as runs of the job's own model.
+    const extra = Object.entries(e.effects || {}).map(([k, v]) => `${k} ${fmt(v)}`).join(', ');
+    const key = `${e.experiment}\u0000${e.varied}\u0000${extra}`;
+    if (!groups.has(key)) groups.set(key, { experiment: e.experiment, varied: e.varied, extra, points: [] });
     groups.get(key).points.push([x, e.angle]);
   }
-  const series = [...groups.values()].map((g, i) => ({ label: `${g.experiment} (${variedLabel(g.varied)})`, color: COLOURS[i % COLOURS.length], points: g.points }));
+  const series = [...groups.values()].map((g, i) => ({ label: `${g.experiment} (${variedLabel(g.varied)}${g.extra ? `; ${g.extra}` : ''})`, color: COLOURS[i % COLOURS.length], points: g.points }));
   const fig = chartBox('chart-evaluations', 'Angle of repose against the coefficient each experiment varies');
   const notes = [`${evals.length} evaluations finished`];
   if (failed) notes.push(`${failed} failed (not drawn)`);

@@ -32,7 +32,8 @@ json evaluation_json(const calib::EvalRequest& r, const calib::Observation& o, c
           {"ok", o.ok},                 {"error", o.error},     {"angle", o.angle},
           {"angle_x", o.angle_x},       {"angle_y", o.angle_y}, {"pile_height", o.pile_height},
           {"pile_diameter", o.pile_diameter}, {"settled", o.settled}, {"cached", o.cached},
-          {"wall_s", o.wall_s},         {"artifact", artifact}, {"varied", r.varied}};
+          {"wall_s", o.wall_s},         {"artifact", artifact}, {"varied", r.varied},
+          {"effects", r.effects}};  // what the run switches on beyond the table (a cheap fidelity's stiffness_scale)
 }
 
 }  // namespace
