@@ -158,9 +158,13 @@ def plan(job_path, work):
         shape = doc["shapes"][shape_name]
         protocol = cont.get("protocol", {})
         lift = protocol.get("lift_speed_mm_s", LIFT_SPEED / MM) * MM
-        for key in ("settle_s", "lift_end_mm", "rest_s"):
-            if key in protocol:
-                sys.exit(f"peer_data.py: protocol.{key} is not implemented in in.pile.lig")
+        # The data set's protocol fields (calibrate/data/protocol.h); -1 = the rule of the deck.
+        settle_fixed = protocol.get("settle_s", -1)
+        lift_end = protocol["lift_end_mm"] * MM if "lift_end_mm" in protocol else -1
+        rest_fixed = protocol.get("rest_s", -1)
+        rest_until = protocol.get("rest_until", {})
+        rest_speed = rest_until.get("speed_mm_s", REST_SPEED / MM) * MM
+        rest_window = rest_until.get("window_s", REST_WINDOW_S)
 
         def coefficient(kind, a, b):
             """Seed–seed or seed–wall restitution, friction or rolling friction, with the
@@ -213,7 +217,9 @@ def plan(job_path, work):
                 f.write(f"variable vlift equal {lift:.9e}\n")
                 f.write(f"variable settle_min equal {SETTLE_MIN_S}\nvariable settle_max equal {SETTLE_MAX_S}\n")
                 f.write(f"variable settle_speed equal {SETTLE_SPEED}\n")
-                f.write(f"variable rest_speed equal {REST_SPEED}\nvariable rest_window equal {REST_WINDOW_S}\n")
+                f.write(f"variable rest_speed equal {rest_speed:.9e}\nvariable rest_window equal {rest_window}\n")
+                f.write(f"variable settle_fixed equal {settle_fixed}\nvariable lift_end equal {lift_end:.9e}\n")
+                f.write(f"variable rest_fixed equal {rest_fixed}\n")
                 f.write(f"variable tmax equal {dem.get('max_s', 10.0)}\n")
             with open(os.path.join(d, "run.json"), "w") as f:
                 json.dump({"experiment": e["id"], "replicate": k, "packing_seed": seed, "spheres": len(spheres),
