@@ -46,6 +46,13 @@ void add(std::string& note, const std::string& more) {
   if (!more.empty()) note += (note.empty() ? "" : "; ") + more;
 }
 
+/// p.mean from p.values (in order, so that a refit sees the same sums).
+void set_mean(SweepPoint& p) {
+  double sum = 0;
+  for (double v : p.values) sum += v;
+  p.mean = sum / static_cast<double>(p.values.size());
+}
+
 using Effects = std::map<std::string, double>;
 
 /// Simulates `mus` × replicates k0 .. k1 − 1 in one batch, with `effects` on every request (the
@@ -77,9 +84,7 @@ std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const 
       }
     }
     if (p.values.empty()) continue;
-    double sum = 0;
-    for (double v : p.values) sum += v;
-    p.mean = sum / static_cast<double>(p.values.size());
+    set_mean(p);
     pts.push_back(p);
   }
   if (unsettled > 0)
@@ -150,9 +155,7 @@ std::string sequential_design(RunContext& ctx, CoefficientResult& r, const Exper
       for (SweepPoint& p : r.sweep) {
         if (p.mu != m.mu) continue;
         p.values.insert(p.values.end(), m.values.begin(), m.values.end());
-        double sum = 0;
-        for (double v : p.values) sum += v;
-        p.mean = sum / static_cast<double>(p.values.size());
+        set_mean(p);
       }
     }
     r.replicates = next;
@@ -240,9 +243,7 @@ void multi_fidelity(RunContext& ctx, CoefficientResult& r, const Experiment& e, 
         if (m.mu == p.mu) p.values.insert(p.values.end(), m.values.begin(), m.values.end());
   }
   for (SweepPoint& p : ends) {
-    double sum = 0;
-    for (double v : p.values) sum += v;
-    p.mean = sum / static_cast<double>(p.values.size());
+    set_mean(p);
     full.push_back(p);
   }
   std::sort(full.begin(), full.end(), [](const SweepPoint& a, const SweepPoint& b) { return a.mu < b.mu; });
