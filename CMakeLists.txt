@@ -16,6 +16,7 @@ option(DEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 include(cmake/deps.cmake)
 include(cmake/warnings.cmake)
+include(cmake/compile_time.cmake)
 
 # Determinism: no fused multiply-add contraction, so the same source gives the same bits
 # whatever the optimiser decides (see docs/architecture.md, "Determinism").

@@ -303,4 +303,10 @@ CalibrationResult run_calibration(const CalibrationSettings& settings, const Mea
   return out;
 }
 
+const CoefficientResult& CalibrationResult::step(const std::string& pair) const {
+  for (const CoefficientResult& c : steps)
+    if (c.pair == pair) return c;
+  throw std::out_of_range("the calibration has no step for " + pair);
+}
+
 }  // namespace demcal::calib

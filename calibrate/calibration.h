@@ -127,6 +127,9 @@ struct CalibrationResult {
   int requests = 0, simulations = 0;
   double wall_s = 0;
   std::vector<std::string> notes;
+
+  /// The step that fitted `pair` (the first, for a joint job); throws std::out_of_range if none did.
+  const CoefficientResult& step(const std::string& pair) const;
 };
 
 struct CalibrationProgress {

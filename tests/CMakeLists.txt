@@ -5,37 +5,49 @@ function(demcal_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE demcal_cli GTest::gtest GTest::gtest_main)
   demcal_warnings(${name})
+  demcal_light_optimisation(${name})
   # Passive OpenMP waiting: tests run side by side, and spinning threads would starve each other.
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
                        ENVIRONMENT OMP_WAIT_POLICY=PASSIVE
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()
 
-demcal_test(measure_test unit dem/measure_test.cpp)
+# The unit tests, one binary built in unity batches (cmake/compile_time.cmake: the sources
+# share their headers' template instantiations, which is most of their compile time): the DEM
+# core's pieces, the codecs, the solvers and methods on analytic simulators, the study, the closing loop's pieces
+# (ledger, bounded least squares, response surfaces, profile interval), the structural
+# candidate effects on small DEM cases, and the numerical faults that end a run.
+set(UNIT_TEST_SOURCES
+    dem/measure_test.cpp
+    dem/cell_grid_test.cpp
+    dem/walls_test.cpp
+    dem/determinism_test.cpp
+    calibrate/simulate_job_test.cpp
+    dem/shapes_test.cpp
+    calibrate/data_test.cpp
+    calibrate/cache_test.cpp
+    calibrate/solvers_test.cpp
+    calibrate/methods_test.cpp
+    calibrate/replay_test.cpp
+    calibrate/study_test.cpp
+    calibrate/distributions_test.cpp
+    calibrate/calibrate_job_test.cpp
+    diagnose/ledger_test.cpp
+    diagnose/bounded_lsq_test.cpp
+    diagnose/response_surface_test.cpp
+    diagnose/profile_interval_test.cpp
+    diagnose/loop_test.cpp
+    dem/cohesion_test.cpp
+    calibrate/numerical_fault_test.cpp
+    calibrate/effects_test.cpp
+    )
+list(TRANSFORM UNIT_TEST_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+demcal_unity_sources(unit_batches ${PROJECT_SOURCE_DIR} unit_tests 6 ${UNIT_TEST_SOURCES})
+demcal_test(unit_tests unit ${UNIT_TEST_SOURCES} ${unit_batches})
 demcal_test(verify_test verify dem/verify_test.cpp)
-demcal_test(cell_grid_test unit dem/cell_grid_test.cpp)
-demcal_test(walls_test unit dem/walls_test.cpp)
-demcal_test(determinism_test unit dem/determinism_test.cpp)
-demcal_test(simulate_job_test unit calibrate/simulate_job_test.cpp)
 demcal_test(cli_test integration calibrate/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE DEMCAL_BINARY="$<TARGET_FILE:demcal>")
 add_dependencies(cli_test demcal)
-demcal_test(shapes_test unit dem/shapes_test.cpp)
-demcal_test(data_test unit calibrate/data_test.cpp)
-demcal_test(cache_test unit calibrate/cache_test.cpp)
-demcal_test(solvers_test unit calibrate/solvers_test.cpp)
-demcal_test(methods_test unit calibrate/methods_test.cpp)
-demcal_test(replay_test unit calibrate/replay_test.cpp)
-demcal_test(study_test unit calibrate/study_test.cpp)
-demcal_test(distributions_test unit calibrate/distributions_test.cpp)
-demcal_test(calibrate_job_test unit calibrate/calibrate_job_test.cpp)
-# The closing loop's pieces (calibrate/diagnose): ledger, bounded least squares, response
-# surfaces, profile interval.
-demcal_test(ledger_test unit diagnose/ledger_test.cpp)
-demcal_test(bounded_lsq_test unit diagnose/bounded_lsq_test.cpp)
-demcal_test(response_surface_test unit diagnose/response_surface_test.cpp)
-demcal_test(profile_interval_test unit diagnose/profile_interval_test.cpp)
-demcal_test(loop_test unit diagnose/loop_test.cpp)
 
 # The service: a real `demcal serve` on a loopback port, driven over HTTP (tests/api), and the
 # status page in headless Chromium (tests/browser, driven by playwright-core from npm).
@@ -53,7 +65,6 @@ set_tests_properties(browser.status_page PROPERTIES LABELS browser TIMEOUT 900
 add_test(NAME browser.study_shape COMMAND node --test ${CMAKE_CURRENT_SOURCE_DIR}/browser/study_shape_test.mjs
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(browser.study_shape PROPERTIES LABELS browser TIMEOUT 60)
-demcal_test(cohesion_test unit dem/cohesion_test.cpp)
 
 # The closing loop on the synthetic sets with a hidden effect (examples/diagnose).
 foreach(t Diagnose.test_hidden_cohesion Diagnose.test_hidden_wall_rolling_friction
@@ -90,8 +101,13 @@ set_tests_properties(api.KillRestartTest PROPERTIES LABELS api TIMEOUT 900
 add_test(NAME fuzz.smoke COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --smoke WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(fuzz.smoke PROPERTIES LABELS fuzz TIMEOUT 600 ENVIRONMENT "DEMCAL_BUILD_DIR=${PROJECT_BINARY_DIR}")
 
-# Numerical faults inside a run (NaN, a body leaving the domain, an energy blow-up) end it.
-demcal_test(numerical_fault_test unit calibrate/numerical_fault_test.cpp)
 
-# The structural candidate effects of the closing loop: fields, ranges and small DEM cases.
-demcal_test(effects_test unit calibrate/effects_test.cpp)
+
+# Scheduling hints for a fresh build tree (ctest has no timings of its own yet, and runs the
+# costliest first with -j): the measured seconds of the slow tests on 2 cores, so that they do
+# not start last and leave one core idle at the end.
+set_tests_properties(fuzz.smoke PROPERTIES COST 75)
+set_tests_properties(diagnose.Diagnose.test_no_hidden_effect_adds_nothing PROPERTIES COST 40)
+set_tests_properties(api.hostile.HostileClientTest api.KillRestartTest PROPERTIES COST 27)
+set_tests_properties(diagnose.Synth.test_the_example_data_are_what_synth_makes api.ResumeTest browser.status_page
+                     PROPERTIES COST 24)

@@ -69,12 +69,6 @@ MeasuredDataSet data_for(const AnalyticSimulator& sim, const ParamValues& truth 
   return d;
 }
 
-const CoefficientResult& step(const CalibrationResult& r, const std::string& pair) {
-  for (const CoefficientResult& c : r.steps)
-    if (c.pair == pair) return c;
-  throw std::runtime_error("no step " + pair);
-}
-
 // The root of a linear response in `pair` with the other pairs at `table`: what a step that
 // holds them fixed aims at, and what its (conditional) interval must cover.
 double conditional_root(const AnalyticSimulator& sim, const CoefficientResult& c, ParamValues table) {
@@ -111,7 +105,7 @@ TEST(Methods, DetailedRecoversKnownRootsWithEveryFit) {
     const CalibrationResult r = run_calibration(s, d, sim, [&](const CalibrationProgress& p) { seen.push_back(p); });
     const Tolerances t(s.replicates);
     for (const auto& [pair, tol] : t.tol) {
-      const CoefficientResult& c = step(r, pair);
+      const CoefficientResult& c = r.step(pair);
       EXPECT_NEAR(c.value, kTruth.at(pair), tol) << fit << " " << pair;
       EXPECT_TRUE(c.identifiable) << fit << " " << pair << ": " << c.note;
       const double aim = conditional_root(sim, c, r.coefficients);
@@ -121,7 +115,7 @@ TEST(Methods, DetailedRecoversKnownRootsWithEveryFit) {
       EXPECT_NEAR(c.sim_std, kNoise, 0.3) << "pooled over replicates";
     }
     // HT-S barely moves its angle: not determined, the table keeps the middle of the range.
-    const CoefficientResult& hts = step(r, "HT-S");
+    const CoefficientResult& hts = r.step("HT-S");
     EXPECT_FALSE(hts.identifiable) << fit;
     EXPECT_NE(hts.note.find("not determined"), std::string::npos);
     EXPECT_NEAR(r.coefficients.at("HT-S"), 0.5 * (hts.lo + hts.hi), 1e-12);
@@ -169,7 +163,7 @@ TEST(Methods, NoiseFreeLinearResponsesGiveExactRoots) {
   s.replicates = 1;
   s.sim_std_floor = 0;
   const CalibrationResult r = run_calibration(s, data_for(sim), sim);
-  for (const std::string p : {"HT-HT", "SC-SC", "S-S", "SC-S", "HT-SC"}) EXPECT_NEAR(step(r, p).value, kTruth.at(p), 1e-9) << p;
+  for (const std::string p : {"HT-HT", "SC-SC", "S-S", "SC-S", "HT-SC"}) EXPECT_NEAR(r.step(p).value, kTruth.at(p), 1e-9) << p;
 }
 
 // Replicates until determined. The interval of a self pair is about
@@ -191,7 +185,7 @@ TEST(Methods, ReplicatesUntilDetermined) {
   std::vector<CalibrationProgress> seen;
   const CalibrationResult r = run_calibration(s, d, sim, [&](const CalibrationProgress& p) { seen.push_back(p); });
   for (const std::string pair : {"HT-HT", "SC-SC", "S-S"}) {
-    const CoefficientResult& c = step(r, pair);
+    const CoefficientResult& c = r.step(pair);
     EXPECT_EQ(c.design, "determined") << pair << ": " << c.note;
     EXPECT_LE(c.hi - c.lo, s.interval_tolerance) << pair;
     EXPECT_TRUE(c.identifiable) << pair;
@@ -203,14 +197,14 @@ TEST(Methods, ReplicatesUntilDetermined) {
   }
   // Two packings do not get HT-HT there (2 z sqrt(se² + σ²/2)/80 > the tolerance): it took more.
   ASSERT_GT(2 * z * std::sqrt(se * se + kNoise * kNoise / 2) / 80, s.interval_tolerance);
-  EXPECT_GT(step(r, "HT-HT").replicates, 2);
+  EXPECT_GT(r.step("HT-HT").replicates, 2);
   EXPECT_EQ(seen.back().planned, r.requests);  // the added runs are planned before they run
 
   // Below the floor: no number of packings helps, and none is added.
   CalibrationSettings tight = s;
   tight.interval_tolerance = 0.6 * floor_ht;
   AnalyticSimulator sim2(responses());
-  const CoefficientResult ht = step(run_calibration(tight, data_for(sim2), sim2), "HT-HT");
+  const CoefficientResult ht = (run_calibration(tight, data_for(sim2), sim2)).step("HT-HT");
   EXPECT_EQ(ht.design, "measurement-limited") << ht.note;
   EXPECT_EQ(ht.replicates, 2);
   EXPECT_NE(ht.note.find("measurement-limited"), std::string::npos);
@@ -219,7 +213,7 @@ TEST(Methods, ReplicatesUntilDetermined) {
   ParamValues far = kTruth;
   far["HT-HT"] = 0.5;
   AnalyticSimulator sim3(responses());
-  const CoefficientResult out = step(run_calibration(s, data_for(sim3, far), sim3), "HT-HT");
+  const CoefficientResult out = (run_calibration(s, data_for(sim3, far), sim3)).step("HT-HT");
   EXPECT_EQ(out.design, "out of reach") << out.note;
   EXPECT_FALSE(out.identifiable);
   EXPECT_EQ(out.replicates, 2);
@@ -238,7 +232,7 @@ TEST(Methods, NoRootAndAnIntervalAtTheBoundIsOneSided) {
   beyond["HT-HT"] = s.default_bounds.hi + 0.003;
   const double se = kMeasStd / std::sqrt(6.0), z = 1.959963984540054;
   ASSERT_LT(80 * 0.003, z * std::sqrt(se * se + 0.1 * 0.1 / 2));
-  const CoefficientResult c = step(run_calibration(s, data_for(sim, beyond), sim), "HT-HT");
+  const CoefficientResult c = (run_calibration(s, data_for(sim, beyond), sim)).step("HT-HT");
   EXPECT_TRUE(c.identifiable) << c.note;
   EXPECT_TRUE(c.one_sided) << c.note;
   EXPECT_EQ(c.status(), "bounded on one side only");
@@ -247,7 +241,7 @@ TEST(Methods, NoRootAndAnIntervalAtTheBoundIsOneSided) {
   EXPECT_NE(c.note.find("the data say only mu >= "), std::string::npos) << c.note;
   // Inside the bounds the same step has its root and is determined.
   AnalyticSimulator sim2(resp);
-  const CoefficientResult in = step(run_calibration(s, data_for(sim2), sim2), "HT-HT");
+  const CoefficientResult in = (run_calibration(s, data_for(sim2), sim2)).step("HT-HT");
   EXPECT_FALSE(in.one_sided);
   EXPECT_EQ(in.status(), "determined");
 }
@@ -275,7 +269,7 @@ TEST(Methods, MultiFidelityCorrectsAConstantShift) {
     AnalyticSimulator sim(resp, 1000 * seed);
     const CalibrationResult r = run_calibration(s, data_for(sim), sim);
     for (const std::string pair : {"HT-HT", "SC-SC", "S-S"}) {
-      const CoefficientResult& c = step(r, pair);
+      const CoefficientResult& c = r.step(pair);
       const FidelityRecord& f = c.fidelity;
       ASSERT_TRUE(f.used) << pair;
       ASSERT_EQ(f.points.size(), 2u);
@@ -320,7 +314,7 @@ TEST(Methods, MultiFidelityFallsBackWhenTheShiftIsNotConstant) {
   s.replicates = 2;
   s.fidelity.stiffness_scale = kCheap;
   const CalibrationResult r = run_calibration(s, data_for(sim), sim);
-  const CoefficientResult& c = step(r, "HT-HT");
+  const CoefficientResult& c = r.step("HT-HT");
   EXPECT_FALSE(c.fidelity.constant) << c.note;
   EXPECT_NE(c.fidelity.verdict.find("not constant"), std::string::npos);
   EXPECT_EQ(c.fidelity.shift, 0);
@@ -335,7 +329,7 @@ TEST(Methods, MultiFidelityFallsBackWhenTheShiftIsNotConstant) {
   AnalyticSimulator plain_sim(resp);
   CalibrationSettings plain = s;
   plain.fidelity = {};
-  const CoefficientResult p = step(run_calibration(plain, data_for(plain_sim), plain_sim), "HT-HT");
+  const CoefficientResult p = (run_calibration(plain, data_for(plain_sim), plain_sim)).step("HT-HT");
   EXPECT_DOUBLE_EQ(c.value, p.value);
 }
 
@@ -348,7 +342,7 @@ TEST(Methods, DetailedWithNloptFindsTheRoots) {
   const CalibrationResult r = run_calibration(s, data_for(sim), sim);
   const Tolerances t(s.replicates);
   for (const auto& [pair, tol] : t.tol) {
-    const CoefficientResult& c = step(r, pair);
+    const CoefficientResult& c = r.step(pair);
     // The optimiser stops within a quarter of the noise band of the target: add that.
     const double stop = 0.25 * std::sqrt(c.target_std_error * c.target_std_error + c.sim_std * c.sim_std / 4) / std::abs(c.slope);
     EXPECT_NEAR(c.value, kTruth.at(pair), tol + stop) << pair << ": " << c.note;
@@ -356,7 +350,7 @@ TEST(Methods, DetailedWithNloptFindsTheRoots) {
     EXPECT_LE(c.lo, aim) << pair;
     EXPECT_GE(c.hi, aim) << pair;
   }
-  EXPECT_FALSE(step(r, "HT-S").identifiable);
+  EXPECT_FALSE(r.step("HT-S").identifiable);
 }
 
 TEST(Methods, UnifiedRecoversTheCommonValue) {
@@ -397,10 +391,10 @@ TEST(Methods, JointRecoversAllPairsAndFlagsTheFlatOne) {
     EXPECT_LT(c.hi - c.lo, 0.08) << c.pair;
   }
   const Tolerances t(s.replicates);
-  EXPECT_NEAR(step(r, "HT-HT").value, 0.025, t.tol.at("HT-HT") + 0.002);
-  EXPECT_NEAR(step(r, "SC-S").slope, 35, 1e-6);  // the most sensitive experiment's column
-  EXPECT_EQ(step(r, "SC-S").experiment, "SC+S-Al");
-  const CoefficientResult& hts = step(r, "HT-S");
+  EXPECT_NEAR(r.step("HT-HT").value, 0.025, t.tol.at("HT-HT") + 0.002);
+  EXPECT_NEAR(r.step("SC-S").slope, 35, 1e-6);  // the most sensitive experiment's column
+  EXPECT_EQ(r.step("SC-S").experiment, "SC+S-Al");
+  const CoefficientResult& hts = r.step("HT-S");
   EXPECT_FALSE(hts.identifiable);
   EXPECT_DOUBLE_EQ(hts.lo, s.default_bounds.lo);
   EXPECT_DOUBLE_EQ(hts.hi, s.default_bounds.hi);

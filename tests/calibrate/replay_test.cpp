@@ -82,12 +82,6 @@ CalibrationSettings replay_settings(const ReplaySimulator& sim) {
   return s;
 }
 
-const CoefficientResult& step(const CalibrationResult& r, const std::string& pair) {
-  for (const CoefficientResult& c : r.steps)
-    if (c.pair == pair) return c;
-  throw std::runtime_error("no step " + pair);
-}
-
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST(Replay, TablesInterpolateAndRefuseWhatTheyDoNotHold) {
@@ -120,17 +114,17 @@ TEST(Replay, DetailedMethodReproducesThePapersArithmetic) {
   s.replicates = 1;
   const CalibrationResult r = run_calibration(s, d, sim);
   ASSERT_EQ(r.steps.size(), 6u);
-  EXPECT_TRUE(has(step(r, "HT-SC").note, "sweep = the replayed table's own values (Table 8)"));
-  EXPECT_EQ(step(r, "HT-SC").sweep.size(), 4u);
-  EXPECT_DOUBLE_EQ(step(r, "HT-SC").sweep[3].mu, 0.15);
+  EXPECT_TRUE(has(r.step("HT-SC").note, "sweep = the replayed table's own values (Table 8)"));
+  EXPECT_EQ(r.step("HT-SC").sweep.size(), 4u);
+  EXPECT_DOUBLE_EQ(r.step("HT-SC").sweep[3].mu, 0.15);
   // Self pairs: roots of Eqs. 19–21 at the measured angles (the paper then used those at 20°).
-  EXPECT_NEAR(step(r, "HT-HT").value, 0.018, 0.001);
-  EXPECT_NEAR(step(r, "SC-SC").value, 0.051, 0.001);
-  EXPECT_NEAR(step(r, "S-S").value, 0.105, 0.001);
-  EXPECT_TRUE(has(step(r, "HT-HT").note, "roots at 20 deg"));
-  EXPECT_TRUE(step(r, "HT-HT").identifiable);
+  EXPECT_NEAR(r.step("HT-HT").value, 0.018, 0.001);
+  EXPECT_NEAR(r.step("SC-SC").value, 0.051, 0.001);
+  EXPECT_NEAR(r.step("S-S").value, 0.105, 0.001);
+  EXPECT_TRUE(has(r.step("HT-HT").note, "roots at 20 deg"));
+  EXPECT_TRUE(r.step("HT-HT").identifiable);
   // HT-S: 18.11° lies below every simulated value of Table 4, the slope is within noise.
-  const CoefficientResult& hts = step(r, "HT-S");
+  const CoefficientResult& hts = r.step("HT-S");
   EXPECT_FALSE(hts.identifiable);
   EXPECT_NEAR(hts.slope, 1.85, 0.01);
   EXPECT_TRUE(has(hts.note, "not determined"));
@@ -138,7 +132,7 @@ TEST(Replay, DetailedMethodReproducesThePapersArithmetic) {
   EXPECT_DOUBLE_EQ(hts.lo, 0.005);  // only the low end is (marginally) compatible
   EXPECT_NEAR(r.coefficients.at("HT-S"), 0.5 * (hts.lo + hts.hi), 1e-12);
   // SC-S: the least-squares line of Table 6, not the printed Eq. 23.
-  const CoefficientResult& scs = step(r, "SC-S");
+  const CoefficientResult& scs = r.step("SC-S");
   EXPECT_NEAR(scs.value, 0.1695, 0.001);
   EXPECT_NEAR(scs.fit_coefficients[0], 13.835, 1e-3);
   EXPECT_NEAR(scs.fit_coefficients[1], 36.72, 1e-3);
@@ -148,7 +142,7 @@ TEST(Replay, DetailedMethodReproducesThePapersArithmetic) {
   EXPECT_TRUE(has(scs.note, "0.142"));
   EXPECT_TRUE(has(scs.note, "intercept disagrees"));
   // HT-SC: Eq. 24 at 23.67°.
-  const CoefficientResult& htsc = step(r, "HT-SC");
+  const CoefficientResult& htsc = r.step("HT-SC");
   EXPECT_NEAR(htsc.value, 0.0683, 0.001);
   EXPECT_NEAR(htsc.fit_coefficients[1], 5.4086, 1e-3);
   EXPECT_NEAR(htsc.fit_coefficients[0], 23.301, 1e-3);

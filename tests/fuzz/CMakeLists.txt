@@ -14,11 +14,12 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
 set(SAN address,undefined)
-add_library(fuzz_codecs OBJECT
-  ${ROOT}/calibrate/io/simulate_job.cpp ${ROOT}/calibrate/io/json_reader.cpp ${ROOT}/calibrate/io/sandbox.cpp
-  ${ROOT}/calibrate/io/calibrate_job.cpp ${ROOT}/calibrate/data/measured.cpp
-  ${ROOT}/calibrate/diagnose/diagnose_job.cpp ${ROOT}/calibrate/simulators/dem_simulator.cpp
-  ${ROOT}/server/service/limits.cpp)
+include(${ROOT}/calibrate/fuzzed_sources.cmake)
+list(TRANSFORM DEMCAL_FUZZED_SOURCES PREPEND ${ROOT}/)
+include(${ROOT}/cmake/compile_time.cmake)
+set(FUZZ_CODEC_SOURCES ${DEMCAL_FUZZED_SOURCES} ${ROOT}/server/service/limits.cpp)
+demcal_unity_sources(codec_batches ${ROOT} fuzz_codecs 4 ${FUZZ_CODEC_SOURCES})  # as calibrate/
+add_library(fuzz_codecs OBJECT ${FUZZ_CODEC_SOURCES} ${codec_batches})
 target_include_directories(fuzz_codecs PUBLIC ${ROOT})
 target_link_libraries(fuzz_codecs PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(fuzz_codecs PUBLIC -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,${SAN}
