@@ -22,7 +22,8 @@ demcal_unity_sources(codec_batches ${ROOT} fuzz_codecs 4 ${FUZZ_CODEC_SOURCES}) 
 add_library(fuzz_codecs OBJECT ${FUZZ_CODEC_SOURCES} ${codec_batches})
 target_include_directories(fuzz_codecs PUBLIC ${ROOT})
 target_link_libraries(fuzz_codecs PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
-target_compile_options(fuzz_codecs PUBLIC -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,${SAN}
+# -fdebug-prefix-map: debug paths relative to the clone, so the compiler cache hits from any clone.
+target_compile_options(fuzz_codecs PUBLIC -O1 -g -fdebug-prefix-map=${ROOT}=. -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,${SAN}
                        -fno-sanitize-recover=undefined)
 
 foreach(t job_codec measured_data lammps_data)
