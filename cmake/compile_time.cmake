@@ -42,6 +42,10 @@ endfunction()
 # (measured: the same S-Al pile in the same wall time and with the same bits, the same test
 # times), and -O1 compiles them about 30 % faster. Results do not depend on the level: no
 # fused multiply-add contraction (-ffp-contract=off) and no reassociation at either.
+# GCC 12 at -O1 (not at -O3) reports a use after free inside Eigen's own temporaries
+# (Memory.h, aligned_free, from a dynamic matrix times a fixed vector): a false positive, silenced
+# for these targets only.
 function(demcal_light_optimisation target)
-  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>
+                                           $<$<AND:$<CONFIG:Release>,$<CXX_COMPILER_ID:GNU>>:-Wno-use-after-free>)
 endfunction()
