@@ -45,8 +45,9 @@ if ! command -v liggghts > /dev/null || ! command -v lmp > /dev/null || ! comman
   DEMCAL_SETUP_BENCH=1 "$ROOT/scripts/setup" >&2
 fi
 case "$VARIANT" in soft) SCALE=0.01 ;; full) SCALE=1.0 ;; *) die "VARIANT must be soft or full" ;; esac
-DT=$(awk '$1=="variable" && $2=="dt" && $3=="equal" {print $4}' "$PEERS/params_$VARIANT.lig")
-DT_LMP=$(awk '$1=="variable" && $2=="dt" && $3=="equal" {print $4}' "$PEERS/params_$VARIANT.lmp")
+deck_dt() { awk '$1=="variable" && $2=="dt" && $3=="equal" {print $4}' "$1"; }  # a params deck's time step
+DT=$(deck_dt "$PEERS/params_$VARIANT.lig")
+DT_LMP=$(deck_dt "$PEERS/params_$VARIANT.lmp")
 [ "$DT" = "$DT_LMP" ] || die "params_$VARIANT.lig and .lmp give different time steps ($DT, $DT_LMP)"
 MPI=(mpirun --oversubscribe --bind-to none)
 [ "$(id -u)" -ne 0 ] || MPI+=(--allow-run-as-root)

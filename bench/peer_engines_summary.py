@@ -48,7 +48,7 @@ def main(out: Path, variant: str) -> None:
     ranks = sorted({r["ranks"] for r in runs})
     by = {(e, n): [r for r in runs if r["engine"] == e and r["ranks"] == n] for e in ENGINES for n in ranks}
     throughput = {f"{e}_r{n}": spread([r["particle_steps_per_s"] for r in rs]) for (e, n), rs in by.items() if rs}
-    ratios, speedup, steps_equal = {}, {}, {}
+    ratios, speedup, step_counts = {}, {}, {}
     for n in ranks:
         for peer in ENGINES[1:]:
             pairs = [(a["particle_steps_per_s"], b["particle_steps_per_s"])
@@ -56,7 +56,7 @@ def main(out: Path, variant: str) -> None:
             if pairs:
                 ratios[f"demcal_over_{peer}_r{n}"] = spread([a / b for a, b in pairs])
         counts = {r["steps"] for (e, m), rs in by.items() if m == n for r in rs}
-        steps_equal[f"r{n}"] = {"min": min(counts), "max": max(counts),
+        step_counts[f"r{n}"] = {"min": min(counts), "max": max(counts),
                                 "relative_difference": (max(counts) - min(counts)) / min(counts)}
     if 1 in ranks and 2 in ranks:
         for e in ENGINES:
@@ -77,7 +77,7 @@ def main(out: Path, variant: str) -> None:
             piles[f"{peer}_minus_demcal_deg"] = {"mean": mean, "per_packing": diffs, "tolerance": tol,
                                                  "agrees": bool(abs(mean) <= tol) if len(diffs) > 1 else None}
     summary = {"variant": variant, "runs": runs, "particle_steps_per_s": throughput, "ratios": ratios,
-               "speedup_2_over_1": speedup, "step_counts": steps_equal, "piles": piles}
+               "speedup_2_over_1": speedup, "step_counts": step_counts, "piles": piles}
     print(json.dumps(summary, indent=1))
 
     err = sys.stderr
@@ -89,7 +89,7 @@ def main(out: Path, variant: str) -> None:
         print(f"  {key:24s} {s['median']:.2f} [{s['min']:.2f}, {s['max']:.2f}]", file=err)
     for e, s in speedup.items():
         print(f"  speed-up 2/1 {e:9s} {s['median']:.2f} [{s['min']:.2f}, {s['max']:.2f}]", file=err)
-    for key, c in steps_equal.items():
+    for key, c in step_counts.items():
         print(f"  steps {key}: {c['min']}-{c['max']} ({100 * c['relative_difference']:.2f} % apart)", file=err)
     for e in ENGINES:
         print(f"  angle {e:9s} " + " ".join(f"{a:.2f}" for a in angles[e].values()), file=err)

@@ -25,6 +25,7 @@
 #include "calibrate/solvers/root_nlopt.h"
 #include "calibrate/solvers/surrogate.h"
 #include "calibrate/stats/distributions.h"
+#include "calibrate/stats/summary.h"
 #include "dem/errors.h"
 
 namespace demcal::calib {
@@ -253,12 +254,8 @@ void validate(RunContext& ctx, const std::vector<const Experiment*>& exps, Calib
     ValidationRow row;
     row.experiment = e.id;
     row.measured = e.observed.at(s.observable).mean;
-    double sum = 0;
-    for (double x : v) sum += x;
-    row.simulated = sum / static_cast<double>(v.size());
-    double ss = 0;
-    for (double x : v) ss += (x - row.simulated) * (x - row.simulated);
-    row.simulated_std = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+    row.simulated = mean(v);
+    row.simulated_std = sample_std(v, row.simulated);
     row.relative_error = row.measured != 0 ? std::abs(row.simulated - row.measured) / std::abs(row.measured) : 0.0;
     row.replicates = static_cast<int>(v.size());
     out.validation.push_back(row);

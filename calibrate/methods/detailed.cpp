@@ -36,6 +36,7 @@
 #include "calibrate/solvers/root_nlopt.h"
 #include "calibrate/solvers/surrogate.h"
 #include "calibrate/stats/distributions.h"
+#include "calibrate/stats/summary.h"
 #include "dem/errors.h"
 
 namespace demcal::calib::detail {
@@ -44,13 +45,6 @@ namespace {
 
 void add(std::string& note, const std::string& more) {
   if (!more.empty()) note += (note.empty() ? "" : "; ") + more;
-}
-
-/// p.mean from p.values (in order, so that a refit sees the same sums).
-void set_mean(SweepPoint& p) {
-  double sum = 0;
-  for (double v : p.values) sum += v;
-  p.mean = sum / static_cast<double>(p.values.size());
 }
 
 using Effects = std::map<std::string, double>;
@@ -84,7 +78,7 @@ std::vector<SweepPoint> observe(RunContext& ctx, const std::string& pair, const 
       }
     }
     if (p.values.empty()) continue;
-    set_mean(p);
+    p.mean = mean(p.values);
     pts.push_back(p);
   }
   if (unsettled > 0)
@@ -155,7 +149,7 @@ std::string sequential_design(RunContext& ctx, CoefficientResult& r, const Exper
       for (SweepPoint& p : r.sweep) {
         if (p.mu != m.mu) continue;
         p.values.insert(p.values.end(), m.values.begin(), m.values.end());
-        set_mean(p);
+        p.mean = mean(p.values);
       }
     }
     r.replicates = next;
@@ -243,7 +237,7 @@ void multi_fidelity(RunContext& ctx, CoefficientResult& r, const Experiment& e, 
         if (m.mu == p.mu) p.values.insert(p.values.end(), m.values.begin(), m.values.end());
   }
   for (SweepPoint& p : ends) {
-    set_mean(p);
+    p.mean = mean(p.values);
     full.push_back(p);
   }
   std::sort(full.begin(), full.end(), [](const SweepPoint& a, const SweepPoint& b) { return a.mu < b.mu; });

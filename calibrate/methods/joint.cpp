@@ -43,6 +43,7 @@
 #include "calibrate/methods/method.h"
 #include "calibrate/solvers/root_nlopt.h"
 #include "calibrate/solvers/surrogate.h"
+#include "calibrate/stats/summary.h"
 #include "dem/errors.h"
 
 namespace demcal::calib::detail {
@@ -190,11 +191,6 @@ struct Joint {
     for (std::size_t e = 0; e < exps.size(); ++e) c += std::pow((means[e] - targets[e].mean) / sigma[e], 2);
     return c;
   }
-  static double mean(const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return s / static_cast<double>(v.size());
-  }
   double chi2(const std::vector<std::vector<double>>& per_exp, std::vector<double>* means) const {
     double c = 0;
     for (std::size_t e = 0; e < exps.size(); ++e) {
@@ -257,7 +253,7 @@ void run_joint(RunContext& ctx, CalibrationResult& out) {
   for (std::size_t j = 0; j < n; ++j) theta[j] = std::clamp(J.base[J.pairs[j]], J.bounds[j].lo, J.bounds[j].hi);
   const auto v0 = J.observe({theta}, "joint: start point");
   std::vector<SweepPoint> reps;
-  for (const auto& v : v0[0]) reps.push_back({0, v, Joint::mean(v)});
+  for (const auto& v : v0[0]) reps.push_back({0, v, mean(v)});
   int dof = 0;
   const double pooled = pooled_replicate_std(reps, &dof);
   const double sim_std = std::max(pooled, s.sim_std_floor);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "calibrate/solvers/surrogate.h"
+#include "calibrate/stats/summary.h"
 #include "dem/errors.h"
 
 namespace demcal::calib {
@@ -14,21 +15,6 @@ namespace {
 
 /// A point's observations: [experiment][replicate].
 using Runs = std::vector<std::vector<Observation>>;
-
-double mean_of(const std::vector<double>& v) {
-  double m = 0;
-  for (double x : v) m += x;
-  return v.empty() ? 0.0 : m / static_cast<double>(v.size());
-}
-
-/// Sample standard deviation (n − 1); 0 for fewer than two values.
-double std_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double ss = 0;
-  for (double x : v) ss += (x - m) * (x - m);
-  return std::sqrt(ss / static_cast<double>(v.size() - 1));
-}
 
 std::string point_label(const StudyTerm& t, size_t k) {
   if (t.is_switch) return "on";
@@ -123,7 +109,7 @@ StudyResult run_study(const StudySettings& s, Simulator& sim, const std::functio
   for (size_t e = 0; e < s.experiments.size(); ++e) {
     for (const std::string& obs : s.observables) {
       const std::vector<double> v = values_of(base[e], obs);
-      StudyBaseline b{s.experiments[e], obs, mean_of(v), std_of(v), 0, static_cast<int>(v.size())};
+      StudyBaseline b{s.experiments[e], obs, mean(v), sample_std(v), 0, static_cast<int>(v.size())};
       b.se = b.std / std::sqrt(static_cast<double>(b.n));
       out.baseline.push_back(b);
     }
@@ -145,8 +131,8 @@ StudyResult run_study(const StudySettings& s, Simulator& sim, const std::functio
           const std::vector<double> at = values_of(runs[e], obs), b = values_of(base[e], obs);
           std::vector<double> d(at.size());
           for (size_t r = 0; r < at.size(); ++r) d[r] = at[r] - b[r];  // replicate r against replicate r
-          StudyEffect ef{s.experiments[e], obs, mean_of(at), mean_of(d), 0, 0};
-          ef.se = std_of(d) / std::sqrt(static_cast<double>(d.size()));
+          StudyEffect ef{s.experiments[e], obs, mean(at), mean(d), 0, 0};
+          ef.se = sample_std(d) / std::sqrt(static_cast<double>(d.size()));
           ef.z = ef.se > 0 ? ef.delta / ef.se : 0.0;
           p.effects.push_back(ef);
         }

@@ -204,7 +204,7 @@ TEST(Methods, ReplicatesUntilDetermined) {
   CalibrationSettings tight = s;
   tight.interval_tolerance = 0.6 * floor_ht;
   AnalyticSimulator sim2(responses());
-  const CoefficientResult ht = (run_calibration(tight, data_for(sim2), sim2)).step("HT-HT");
+  const CoefficientResult ht = run_calibration(tight, data_for(sim2), sim2).step("HT-HT");
   EXPECT_EQ(ht.design, "measurement-limited") << ht.note;
   EXPECT_EQ(ht.replicates, 2);
   EXPECT_NE(ht.note.find("measurement-limited"), std::string::npos);
@@ -213,7 +213,7 @@ TEST(Methods, ReplicatesUntilDetermined) {
   ParamValues far = kTruth;
   far["HT-HT"] = 0.5;
   AnalyticSimulator sim3(responses());
-  const CoefficientResult out = (run_calibration(s, data_for(sim3, far), sim3)).step("HT-HT");
+  const CoefficientResult out = run_calibration(s, data_for(sim3, far), sim3).step("HT-HT");
   EXPECT_EQ(out.design, "out of reach") << out.note;
   EXPECT_FALSE(out.identifiable);
   EXPECT_EQ(out.replicates, 2);
@@ -232,7 +232,7 @@ TEST(Methods, NoRootAndAnIntervalAtTheBoundIsOneSided) {
   beyond["HT-HT"] = s.default_bounds.hi + 0.003;
   const double se = kMeasStd / std::sqrt(6.0), z = 1.959963984540054;
   ASSERT_LT(80 * 0.003, z * std::sqrt(se * se + 0.1 * 0.1 / 2));
-  const CoefficientResult c = (run_calibration(s, data_for(sim, beyond), sim)).step("HT-HT");
+  const CoefficientResult c = run_calibration(s, data_for(sim, beyond), sim).step("HT-HT");
   EXPECT_TRUE(c.identifiable) << c.note;
   EXPECT_TRUE(c.one_sided) << c.note;
   EXPECT_EQ(c.status(), "bounded on one side only");
@@ -241,7 +241,7 @@ TEST(Methods, NoRootAndAnIntervalAtTheBoundIsOneSided) {
   EXPECT_NE(c.note.find("the data say only mu >= "), std::string::npos) << c.note;
   // Inside the bounds the same step has its root and is determined.
   AnalyticSimulator sim2(resp);
-  const CoefficientResult in = (run_calibration(s, data_for(sim2), sim2)).step("HT-HT");
+  const CoefficientResult in = run_calibration(s, data_for(sim2), sim2).step("HT-HT");
   EXPECT_FALSE(in.one_sided);
   EXPECT_EQ(in.status(), "determined");
 }
@@ -329,7 +329,7 @@ TEST(Methods, MultiFidelityFallsBackWhenTheShiftIsNotConstant) {
   AnalyticSimulator plain_sim(resp);
   CalibrationSettings plain = s;
   plain.fidelity = {};
-  const CoefficientResult p = (run_calibration(plain, data_for(plain_sim), plain_sim)).step("HT-HT");
+  const CoefficientResult p = run_calibration(plain, data_for(plain_sim), plain_sim).step("HT-HT");
   EXPECT_DOUBLE_EQ(c.value, p.value);
 }
 
