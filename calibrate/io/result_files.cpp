@@ -99,18 +99,22 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r) {
-  std::ofstream out(path);
-  out << "t_s,phase,lifted_wall_z_mm,plate_contacts,contacts,ke_translation_j,ke_rotation_j,"
-         "potential_j,max_speed_m_s\n";
+std::string timeseries_csv(const dem::ReposeTestResult& r) {
+  std::string out =
+      "t_s,phase,lifted_wall_z_mm,plate_contacts,contacts,ke_translation_j,ke_rotation_j,"
+      "potential_j,max_speed_m_s\n";
   char line[256];
   for (const dem::TimeSample& s : r.series) {
     std::snprintf(line, sizeof line, "%.6f,%d,%.4f,%d,%d,%.9e,%.9e,%.9e,%.6e\n", s.t, s.phase,
                   s.wall_z * kMmPerM, s.plate_contacts, s.contacts, s.ke_trans, s.ke_rot, s.pe,
                   s.max_speed);
-    out << line;
+    out += line;
   }
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  return out;
+}
+
+void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r) {
+  write_text(path, timeseries_csv(r));
 }
 
 void write_dump(const std::filesystem::path& path, const dem::ReposeTestResult& r) {
@@ -128,18 +132,21 @@ void write_dump(const std::filesystem::path& path, const dem::ReposeTestResult& 
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMeasurement& m) {
-  std::ofstream out(path);
-  out << "view,s_mm,h_mm\n";
+std::string silhouette_csv(const dem::ReposeMeasurement& m) {
+  std::string out = "view,s_mm,h_mm\n";
   char line[96];
   for (const auto* view : {&m.along_x, &m.along_y}) {
     const char* name = view == &m.along_x ? "x" : "y";
     for (size_t k = 0; k < view->s.size(); ++k) {
       std::snprintf(line, sizeof line, "%s,%.4f,%.4f\n", name, view->s[k] * kMmPerM, view->h[k] * kMmPerM);
-      out << line;
+      out += line;
     }
   }
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  return out;
+}
+
+void write_silhouette_csv(const std::filesystem::path& path, const dem::ReposeMeasurement& m) {
+  write_text(path, silhouette_csv(m));
 }
 
 json write_simulation_files(const std::filesystem::path& dir, const SimulateJob& job, const dem::ReposeTestResult& r) {

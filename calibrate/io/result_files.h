@@ -16,6 +16,9 @@ namespace demcal::io {
 nlohmann::json measurement_json(const dem::ReposeMeasurement& m);
 nlohmann::json repose_result_json(const SimulateJob& job, const dem::ReposeTestResult& r);
 void write_text(const std::filesystem::path& path, const std::string& text);
+/// timeseries.csv and silhouette.csv as text (what the write_ functions write).
+std::string timeseries_csv(const dem::ReposeTestResult& r);
+std::string silhouette_csv(const dem::ReposeMeasurement& m);
 void write_timeseries_csv(const std::filesystem::path& path, const dem::ReposeTestResult& r);
 /// Final state as a LAMMPS-style dump (ITEM: ATOMS id type mol radius x y z vx vy vz), so that
 /// `demcal measure` and other engines' tools read demcal's piles too.

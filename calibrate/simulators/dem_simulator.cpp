@@ -3,8 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <mutex>
-#include <thread>
+#include <limits>
+#include <optional>
+#include <stdexcept>
 
 #include "calibrate/data/protocol.h"
 #include "calibrate/effects/effect.h"
@@ -149,36 +150,36 @@ io::SimulateJob experiment_job(const MeasuredDataSet& data, const Experiment& e,
 
 }  // namespace
 
+namespace {
+
+/// A number of a result document: null (a NaN when it was written) → NaN, absent → `fallback`.
+double number_or(const json& r, const char* key, double fallback) {
+  auto it = r.find(key);
+  if (it == r.end()) return fallback;
+  return it->is_number() ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// A view's angle: null (the box has no x view) or absent → the pile's angle.
+double view_or(const json& r, const char* key, double angle) {
+  auto it = r.find(key);
+  return it != r.end() && it->is_number() ? it->get<double>() : angle;
+}
+
+}  // namespace
+
+// Every observation, a fresh run's as a cached one's, is read from the run's result document:
+// the numbers survive the text exactly (nlohmann writes the shortest decimal that reads back
+// to the same double), so the executor that ran the task cannot change a bit of it.
 Observation observation_from_result(const json& r) {
   Observation o;
   o.ok = true;
-  o.angle = r.value("angle_deg", 0.0);
-  o.angle_x = r["angle_x_deg"].is_number() ? r["angle_x_deg"].get<double>() : o.angle;
-  o.angle_y = r["angle_y_deg"].is_number() ? r["angle_y_deg"].get<double>() : o.angle;
-  o.angle_xy = r["angle_xy_deg"].is_number() ? r["angle_xy_deg"].get<double>() : o.angle;
-  o.pile_height = r.value("pile_height_mm", 0.0);
-  o.pile_diameter = r.value("pile_diameter_mm", 0.0);
+  o.angle = number_or(r, "angle_deg", 0.0);
+  o.angle_x = view_or(r, "angle_x_deg", o.angle);
+  o.angle_y = view_or(r, "angle_y_deg", o.angle);
+  o.angle_xy = view_or(r, "angle_xy_deg", o.angle);
+  o.pile_height = number_or(r, "pile_height_mm", 0.0);
+  o.pile_diameter = number_or(r, "pile_diameter_mm", 0.0);
   o.settled = r.value("settled", false);
-  return o;
-}
-
-Observation observation_of(const dem::ReposeTestResult& r) {
-  Observation o;
-  o.ok = true;
-  const dem::ReposeMeasurement& m = r.measurement;
-  if (r.box) {  // the slope left in the box, seen along y (io::repose_result_json)
-    o.angle = o.angle_xy = o.angle_x = o.angle_y = r.box_slope.angle * dem::kDegPerRad;
-  } else {
-    o.angle = m.angle * dem::kDegPerRad;
-    o.angle_xy = m.angle_xy * dem::kDegPerRad;
-    o.angle_x = m.angle_x * dem::kDegPerRad;
-    o.angle_y = m.angle_y * dem::kDegPerRad;
-  }
-  // The same arithmetic as io::repose_result_json (a cached result must equal a fresh one).
-  constexpr double kMmPerM = 1e3;
-  o.pile_height = m.height * kMmPerM;
-  o.pile_diameter = m.base_diameter * kMmPerM;
-  o.settled = r.settled;
   return o;
 }
 
@@ -230,75 +231,125 @@ io::SimulateJob DemSimulator::job_for(const EvalRequest& r) const {
 
 std::string DemSimulator::key_text(const EvalRequest& r) const { return io::encode_simulate_job(job_for(r)).dump(); }
 
-Observation DemSimulator::run_one(const EvalRequest& r) {
-  Observation o = simulate_or_look_up(r);
-  if (hooks_.on_result) hooks_.on_result(r, o);
+std::string DemSimulator::request_text(const EvalRequest& r) {
+  json params = json::object(), effects = json::object();
+  for (const auto& [k, v] : r.params) params[k] = v;
+  for (const auto& [k, v] : r.effects) effects[k] = v;
+  return json{{"experiment", r.experiment}, {"params", params}, {"replicate", r.replicate},
+              {"effects", effects}, {"varied", r.varied}}
+      .dump();
+}
+
+EvalRequest DemSimulator::request_from_text(const std::string& text) {
+  const json j = json::parse(text);
+  EvalRequest r;
+  r.experiment = j.at("experiment").get<std::string>();
+  for (auto it = j.at("params").begin(); it != j.at("params").end(); ++it) r.params[it.key()] = it.value().get<double>();
+  r.replicate = j.at("replicate").get<int>();
+  for (auto it = j.at("effects").begin(); it != j.at("effects").end(); ++it) r.effects[it.key()] = it.value().get<double>();
+  r.varied = j.value("varied", std::string());
+  return r;
+}
+
+EvalOutcome DemSimulator::run_task(const EvalTask& task, const std::function<void(const dem::Progress&)>& on_step) const {
+  EvalOutcome out;
+  try {
+    const io::SimulateJob job = job_for(request_from_text(task.request));
+    if (io::encode_simulate_job(job).dump() != task.key) {
+      throw std::runtime_error("the job built here differs from the one the request was made for "
+                               "(every MPI rank must read the same job file with the same demcal)");
+    }
+    dem::ReposeTestDef def = job.run_def();
+    def.world.threads = settings_.threads;  // does not change the result (docs/architecture.md)
+    const auto t0 = std::chrono::steady_clock::now();
+    const dem::ReposeTestResult res = dem::run_repose_test(def, on_step, stop_);
+    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.result = io::repose_result_json(job, res).dump();
+    if (task.want_files) {
+      out.files = {{"timeseries.csv", io::timeseries_csv(res)}, {"silhouette.csv", io::silhouette_csv(res.measurement)}};
+    }
+    out.ok = true;
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const std::exception& ex) {
+    out.error = ex.what();
+  }
+  return out;
+}
+
+/// Looks a request up in the cache; `key` receives its cache key's text.
+std::optional<Observation> DemSimulator::look_up(const EvalRequest& r, std::string& key) {
+  ++requests_;
+  key = key_text(r);
+  if (!cache_) return std::nullopt;
+  auto hit = cache_->find(key);
+  if (!hit) return std::nullopt;
+  Observation o = observation_from_result(json::parse(hit->result_json));
+  o.cached = true;
+  if (!settings_.runs_dir.empty()) o.artifact = (fs::path(settings_.runs_dir) / EvalCache::key_of(key)).string();
   return o;
 }
 
-Observation DemSimulator::simulate_or_look_up(const EvalRequest& r) {
-  ++requests_;
-  const io::SimulateJob job = job_for(r);
-  const std::string text = io::encode_simulate_job(job).dump();  // the cache key's text
-  if (cache_) {
-    if (auto hit = cache_->find(text)) {
-      Observation o = observation_from_result(json::parse(hit->result_json));
-      o.cached = true;
-      if (!settings_.runs_dir.empty()) o.artifact = (fs::path(settings_.runs_dir) / EvalCache::key_of(text)).string();
-      return o;
-    }
+/// The observation of a finished task; its files and cache entry (complete results only).
+Observation DemSimulator::finish(const EvalRequest& r, const EvalTask& task, const EvalOutcome& done) {
+  Observation o;
+  if (!done.ok) {
+    o.error = done.error;
+    return o;
   }
-  dem::ReposeTestDef def = job.run_def();
-  def.world.threads = settings_.threads;  // does not change the result (docs/architecture.md)
-  const auto t0 = std::chrono::steady_clock::now();
-  const dem::ReposeTestResult res = dem::run_repose_test(def, hooks_.on_step, stop_);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++simulations_;
-  Observation o = observation_of(res);
-  o.wall_s = wall;
-  if (cache_ || !settings_.runs_dir.empty()) {
-    const json result = io::repose_result_json(job, res);  // the files and the cache: the edge
-    if (!settings_.runs_dir.empty()) {
-      const fs::path dir = fs::path(settings_.runs_dir) / EvalCache::key_of(text);
-      fs::create_directories(dir);
-      io::write_text(dir / "job.json", io::encode_simulate_job(job).dump(2) + "\n");
-      io::write_text(dir / "result.json", result.dump(2) + "\n");
-      io::write_timeseries_csv(dir / "timeseries.csv", res);
-      io::write_silhouette_csv(dir / "silhouette.csv", res.measurement);
-      o.artifact = dir.string();
-    }
-    if (cache_) cache_->store(text, r.experiment, result.dump(), wall);
+  const json result = json::parse(done.result);
+  o = observation_from_result(result);
+  o.wall_s = done.wall_s;
+  if (!settings_.runs_dir.empty()) {
+    const fs::path dir = fs::path(settings_.runs_dir) / EvalCache::key_of(task.key);
+    fs::create_directories(dir);
+    io::write_text(dir / "job.json", json::parse(task.key).dump(2) + "\n");
+    io::write_text(dir / "result.json", result.dump(2) + "\n");
+    for (const auto& [name, text] : done.files) io::write_text(dir / name, text);
+    o.artifact = dir.string();
   }
+  if (cache_) cache_->store(task.key, r.experiment, done.result, done.wall_s);
   return o;
 }
 
 std::vector<Observation> DemSimulator::evaluate(const std::vector<EvalRequest>& batch) {
   std::vector<Observation> out(batch.size());
-  std::atomic<size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&] {
-    while (true) {
-      const size_t k = next++;
-      if (k >= batch.size()) return;
-      try {
-        out[k] = run_one(batch[k]);
-      } catch (const Cancelled&) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        failure = std::current_exception();
-        next = batch.size();
-      } catch (const std::exception& ex) {
-        out[k].ok = false;
-        out[k].error = ex.what();
+  std::vector<EvalTask> tasks;
+  std::vector<size_t> where;  // task → request
+  for (size_t k = 0; k < batch.size(); ++k) {
+    std::string key;
+    try {
+      if (auto hit = look_up(batch[k], key)) {
+        out[k] = *hit;
+        if (hooks_.on_result) hooks_.on_result(batch[k], out[k]);
+        continue;
       }
+    } catch (const std::exception& ex) {  // a request that names no job
+      out[k].ok = false;
+      out[k].error = ex.what();
+      if (hooks_.on_result) hooks_.on_result(batch[k], out[k]);
+      continue;
     }
+    tasks.push_back({request_text(batch[k]), key, !settings_.runs_dir.empty()});
+    where.push_back(k);
+  }
+  if (tasks.empty()) return out;
+  ExecutorCalls calls;
+  calls.run = [this](const EvalTask& t, const std::function<void(const dem::Progress&)>& step) { return run_task(t, step); };
+  calls.on_step = hooks_.on_step;
+  calls.done = [&](size_t i, const EvalOutcome& done) {
+    const size_t k = where[i];
+    try {
+      out[k] = finish(batch[k], tasks[i], done);
+    } catch (const std::exception& ex) {  // the files could not be written
+      out[k] = {};
+      out[k].error = ex.what();
+    }
+    if (hooks_.on_result) hooks_.on_result(batch[k], out[k]);
   };
-  const int n = std::max(1, std::min<int>(settings_.workers, static_cast<int>(batch.size())));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < n; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  LocalPool pool(settings_.workers);
+  (executor_ ? *executor_ : static_cast<Executor&>(pool)).run(tasks, calls);
   return out;
 }
 

@@ -3,10 +3,11 @@
 // numerics); each request copies it, sets its rolling table through the parameter paths
 // (interactions.<a>-<b>.rolling.mu_r), lets its effects change their fields and sets its
 // other parameter paths, looks the job up in the evaluation cache by its canonical document,
-// and runs it when absent — in parallel over a pool of worker threads, one single-threaded
-// simulation each (for piles of a few thousand sub-spheres one run per core beats threads
-// inside a run; docs/BENCHMARKS.md). Results come back as structs; JSON is written only for the
-// cache and the run's files.
+// and hands the ones that are absent to an executor (calibrate/exec/executor.h): by default a
+// pool of worker threads, one single-threaded simulation each (for piles of a few thousand
+// sub-spheres one run per core beats threads inside a run; docs/BENCHMARKS.md), or the MPI task
+// farm (docs/mpi.md). Every run comes back as its result document, from which the observation
+// is read as a cache hit's is: the same bits whichever executor ran it.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -15,12 +16,14 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "calibrate/cache/eval_cache.h"
 #include "calibrate/data/measured.h"
 #include "calibrate/effects/effect.h"
+#include "calibrate/exec/executor.h"
 #include "calibrate/io/simulate_job.h"
 #include "calibrate/simulator.h"
 #include "dem/scenarios/repose_test.h"
@@ -50,6 +53,16 @@ class DemSimulator : public Simulator {
   int simulations_run() const override { return simulations_; }
   int requests() const override { return requests_; }
 
+  /// Where the simulations that miss the cache run (not owned; null: a pool of
+  /// settings().workers threads here, as before executors existed).
+  void set_executor(Executor* executor) { executor_ = executor; }
+  /// Runs one task (a request that missed the cache) here: what an executor's workers call.
+  /// A failed run is an outcome with its reason; throws Cancelled when stopped.
+  EvalOutcome run_task(const EvalTask& task, const std::function<void(const dem::Progress&)>& on_step) const;
+  /// A request as JSON text and back: the doubles read back to the same bits.
+  static std::string request_text(const EvalRequest& r);
+  static EvalRequest request_from_text(const std::string& text);
+
   /// Observers (optional; called from the worker threads, so they must be thread-safe):
   /// `on_step` with the running simulation's progress, `on_result` after each request.
   struct Hooks {
@@ -67,8 +80,8 @@ class DemSimulator : public Simulator {
   nlohmann::json protocols() const;
 
  private:
-  Observation run_one(const EvalRequest& r);
-  Observation simulate_or_look_up(const EvalRequest& r);
+  std::optional<Observation> look_up(const EvalRequest& r, std::string& key);
+  Observation finish(const EvalRequest& r, const EvalTask& task, const EvalOutcome& done);
   const MeasuredDataSet& data_;
   DemSettings settings_;
   std::map<std::string, io::SimulateJob> base_;  ///< per experiment id, without rolling table and effects
@@ -76,6 +89,7 @@ class DemSimulator : public Simulator {
   EvalCache* cache_;
   const std::atomic<bool>* stop_;
   Hooks hooks_;
+  Executor* executor_ = nullptr;
   std::atomic<int> simulations_{0}, requests_{0};
 };
 
