@@ -15,6 +15,6 @@ demcal_unity_sources(fuzzed_batches ${PROJECT_SOURCE_DIR} calibrate_fuzzed 8 ${f
 demcal_unity_sources(other_batches ${PROJECT_SOURCE_DIR} calibrate 8 ${others})
 add_library(calibrate STATIC ${CALIBRATE_SOURCES} ${fuzzed_batches} ${other_batches})
 target_include_directories(calibrate PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(calibrate PUBLIC dem nlohmann_json::nlohmann_json NLopt::nlopt SQLiteCpp SQLite::SQLite3 Threads::Threads)
+target_link_libraries(calibrate PUBLIC dem nlohmann_json::nlohmann_json NLopt::nlopt SQLiteCpp SQLite::SQLite3 Threads::Threads MPI::MPI_CXX)
 demcal_warnings(calibrate)
 demcal_light_optimisation(calibrate)

@@ -7,3 +7,5 @@ find_package(Threads REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(SQLiteCpp REQUIRED)
 find_package(SQLite3 REQUIRED)
+# The MPI task farm (calibrate/exec/mpi_farm.cpp, docs/mpi.md): Open MPI's libopenmpi-dev.
+find_package(MPI REQUIRED COMPONENTS CXX)

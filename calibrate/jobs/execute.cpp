@@ -59,6 +59,7 @@ class DemRun {
     runs_dir_ = (fs::path(out_dir) / "runs").string();
     dem.runs_dir = runs_dir_;
     sim_ = std::make_unique<calib::DemSimulator>(data, dem, cache_, hooks.stop);
+    sim_->set_executor(options.executor);
     calib::DemSimulator::Hooks h;
     h.on_step = [this](const dem::Progress& p) {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -182,6 +183,22 @@ json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOp
   if (job.kind == "diagnose") return run_diagnosis_job(job, out_dir, options, hooks);
   if (job.kind == "study") return run_study_job(job, out_dir, options, hooks);
   return run_calibration_job(job, out_dir, options, hooks);
+}
+
+int serve_evaluations(const PreparedJob& job, calib::MpiFarm& farm) {
+  const calib::DemSettings* dem = nullptr;
+  if (job.kind == "calibrate" && job.calibrate.simulator == "dem") dem = &job.calibrate.dem;
+  if (job.kind == "diagnose") dem = &job.diagnose.dem;
+  if (job.kind == "study") dem = &job.study.dem;
+  if (!dem) {
+    return farm.serve([](const calib::EvalTask&, const std::function<void(const dem::Progress&)>&) {
+      return calib::EvalOutcome{false, "", "this job has no DEM evaluations", 0, {}, false};
+    });
+  }
+  const calib::DemSimulator sim(job.data, *dem, nullptr);  // no cache, no files: rank 0 keeps those
+  return farm.serve([&](const calib::EvalTask& t, const std::function<void(const dem::Progress&)>& step) {
+    return sim.run_task(t, step);
+  });
 }
 
 std::string result_file_name(const std::string& kind) {

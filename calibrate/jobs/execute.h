@@ -3,7 +3,8 @@
 // naming the field and the rule), then executed into an output folder with optional observers
 // and a stop flag. `demcal simulate`, `demcal calibrate`, `demcal diagnose`, `demcal study` and
 // the service's runner share this code, so a job gives the same files whichever way it was
-// submitted.
+// submitted. Under MPI (docs/mpi.md) rank 0 executes the job with the farm as its executor and
+// the other ranks serve its evaluations.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 #include "calibrate/cache/eval_cache.h"
 #include "calibrate/data/measured.h"
 #include "calibrate/diagnose/diagnose_job.h"
+#include "calibrate/exec/mpi_farm.h"
 #include "calibrate/io/calibrate_job.h"
 #include "calibrate/io/simulate_job.h"
 #include "calibrate/study/study_job.h"
@@ -52,6 +54,9 @@ struct JobOptions {
   int threads = 1;                  ///< simulate: OpenMP threads
   int workers = 0;                  ///< calibrate: simulations at once (0 = the job's dem.workers)
   calib::EvalCache* cache = nullptr;  ///< calibrate on the DEM: the evaluation cache (none = the job's own)
+  /// Where the DEM evaluations that miss the cache run (not owned); null: the local pool of
+  /// `workers` threads.
+  calib::Executor* executor = nullptr;
 };
 
 /// Runs the job; writes its files into out_dir and returns its result document (result.json of
@@ -60,6 +65,11 @@ struct JobOptions {
 /// InputError (data that only a run can find wrong) or std::runtime_error.
 nlohmann::json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOptions& options,
                            const JobHooks& hooks = {});
+
+/// An MPI worker rank's part of a job (rank > 0 of `farm`): builds the job's DEM simulator as
+/// rank 0 does and answers rank 0's tasks until it says stop; returns the tasks answered. A job
+/// without DEM evaluations (a simulation, a replay calibration) only waits for the stop.
+int serve_evaluations(const PreparedJob& job, calib::MpiFarm& farm);
 
 /// The main result file of a job kind ("result.json", "calibration.json", "diagnosis.json",
 /// "study.json").
