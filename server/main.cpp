@@ -15,6 +15,17 @@ void add_job_options(CLI::App* sub, const char* job_help, std::string& job, cons
   sub->add_flag("--quiet", quiet, "No progress on stderr");
 }
 
+/// --executor and --mpi-silence: where the job's DEM evaluations run (docs/mpi.md).
+void add_executor_options(CLI::App* sub, demcal::cli::ExecutorOptions& e) {
+  sub->add_option("--executor", e.executor,
+                  "Where the DEM evaluations run: local (threads here) or mpi (under mpirun: rank 0 runs the job, "
+                  "the other ranks simulate; docs/mpi.md)")
+      ->check(CLI::IsMember({"local", "mpi"}));
+  sub->add_option("--mpi-silence", e.mpi_silence_s,
+                  "Seconds a busy MPI worker may stay silent before its task goes to another rank (default 120)")
+      ->check(CLI::Range(0.5, 86400.0));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,16 +66,19 @@ int main(int argc, char** argv) {
   add_job_options(calibrate, "Calibration job (JSON)", cal.job_path, "Output folder (calibration.json, report.md, figures, runs/)",
                   cal.out_dir, cal.sets, cal.workers, cal.quiet);
   calibrate->add_flag("--replay", cal.replay, "Use the paper's simulated tables instead of the DEM");
+  add_executor_options(calibrate, cal.exec);
 
   demcal::cli::DiagnoseOptions dia;
   auto* diagnose = app.add_subcommand("diagnose", "Close the loop: residuals, trace them to a missing effect, add it");
   add_job_options(diagnose, "Diagnose job (JSON)", dia.job_path, "Output folder (diagnosis.json, diagnosis.md, runs/)",
                   dia.out_dir, dia.sets, dia.workers, dia.quiet);
+  add_executor_options(diagnose, dia.exec);
 
   demcal::cli::StudyOptions stu;
   auto* study = app.add_subcommand("study", "Measure the effect of each modelling term on each observable, with error bars");
   add_job_options(study, "Study job (JSON)", stu.job_path, "Output folder (study.json, report.md, tornado_*.svg, runs/)",
                   stu.out_dir, stu.sets, stu.workers, stu.quiet);
+  add_executor_options(study, stu.exec);
 
   demcal::cli::SynthOptions syn;
   auto* synth = app.add_subcommand("synth", "Make a synthetic measured data set, optionally with a hidden effect");

@@ -12,8 +12,8 @@ int run_calibrate(const CalibrateOptions& o) {
   json result;
   const int rc = run_job_file(o.job_path, o.sets, "calibrate", o.out_dir, o.workers, o.quiet, result, [&](json& doc) {
     if (o.replay) doc["simulator"] = "replay";
-  });
-  if (rc != 0) return rc;
+  }, o.exec);
+  if (rc != 0 || result.is_null()) return rc;  // null: an MPI worker rank
   for (const json& c : result["coefficients"]) {
     std::printf("%-6s %-10s %s %.4f  [%.4f, %.4f]  %s\n", c["pair"].get<std::string>().c_str(),
                 c["experiment"].get<std::string>().c_str(),

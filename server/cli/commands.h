@@ -23,12 +23,21 @@ bool load_job(const std::string& path, const std::vector<std::string>& sets, nlo
 /// error and returns false on a bad one.
 bool apply_parameter_sets(const std::string& path, const std::vector<std::string>& sets, io::SimulateJob* job);
 
+/// Where a job's DEM evaluations run: "local" (threads of this process) or "mpi" (the MPI task
+/// farm, docs/mpi.md: the process is one rank of an mpirun launch; rank 0 runs the job, the
+/// other ranks serve its evaluations).
+struct ExecutorOptions {
+  std::string executor = "local";
+  double mpi_silence_s = 120;  ///< a busy worker rank silent this long is taken for dead (unit: s)
+};
+
 /// Loads a job file of `kind` (with the overrides and `adjust`), checks it and runs it with
 /// progress on stderr into out_dir; `result` receives its result document. Prints the reason of
-/// a failure and returns the exit code (0, 1 run failed, 2 bad input).
+/// a failure and returns the exit code (0, 1 run failed, 2 bad input). On an MPI worker rank it
+/// serves rank 0's evaluations, leaves `result` null and returns 0.
 int run_job_file(const std::string& path, const std::vector<std::string>& sets, const std::string& kind,
                  const std::string& out_dir, int workers, bool quiet, nlohmann::json& result,
-                 const std::function<void(nlohmann::json&)>& adjust = {});
+                 const std::function<void(nlohmann::json&)>& adjust = {}, const ExecutorOptions& exec = {});
 
 struct SimulateOptions {
   std::string job_path;
@@ -81,6 +90,7 @@ struct CalibrateOptions {
   bool replay = false;
   int workers = 0;  ///< 0 = the job's dem.workers
   bool quiet = false;
+  ExecutorOptions exec;
 };
 int run_calibrate(const CalibrateOptions& o);
 
@@ -90,6 +100,7 @@ struct DiagnoseOptions {
   std::vector<std::string> sets;
   int workers = 0;
   bool quiet = false;
+  ExecutorOptions exec;
 };
 int run_diagnose(const DiagnoseOptions& o);
 
@@ -99,6 +110,7 @@ struct StudyOptions {
   std::vector<std::string> sets;
   int workers = 0;
   bool quiet = false;
+  ExecutorOptions exec;
 };
 int run_study(const StudyOptions& o);
 

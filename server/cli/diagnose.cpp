@@ -19,8 +19,8 @@ using nlohmann::json;
 
 int run_diagnose(const DiagnoseOptions& o) {
   json r;
-  const int rc = run_job_file(o.job_path, o.sets, "diagnose", o.out_dir, o.workers, o.quiet, r);
-  if (rc != 0) return rc;
+  const int rc = run_job_file(o.job_path, o.sets, "diagnose", o.out_dir, o.workers, o.quiet, r, {}, o.exec);
+  if (rc != 0 || r.is_null()) return rc;  // null: an MPI worker rank
   const json& d = r["declared"];
   std::printf("declared: coefficient %.4f, chi2 %.2f (fitted %.2f, held out %.2f), p = %.3g: %s\n",
               d["coefficient"].get<double>(), d["chi2"].get<double>(), d["chi2_fitted"].get<double>(),

@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
+#include "calibrate/exec/mpi_farm.h"
 #include "calibrate/io/json_reader.h"
 #include "calibrate/io/simulate_job.h"
 #include "dem/errors.h"
@@ -57,7 +59,22 @@ void ProgressPrinter::operator()(const jobs::JobProgress& p) {
 
 int run_job_file(const std::string& path, const std::vector<std::string>& sets, const std::string& kind,
                  const std::string& out_dir, int workers, bool quiet, nlohmann::json& result,
-                 const std::function<void(nlohmann::json&)>& adjust) {
+                 const std::function<void(nlohmann::json&)>& adjust, const ExecutorOptions& exec) {
+  result = nullptr;
+  // Under MPI every rank reads the job; rank 0 runs it, the others serve its evaluations. The
+  // farm is destroyed (its workers told to stop) before the session ends MPI.
+  std::optional<calib::MpiSession> session;
+  std::optional<calib::MpiFarm> farm;
+  if (exec.executor == "mpi") {
+    try {
+      session.emplace();
+    } catch (const std::exception& e) {
+      std::cerr << "error: --executor mpi: " << e.what() << "\n";
+      return 1;
+    }
+    farm.emplace(*session, calib::MpiFarmSettings{exec.mpi_silence_s, nullptr});
+  }
+  const bool worker = farm && farm->rank() > 0;
   nlohmann::json doc;
   if (!load_job(path, sets, doc) || !apply_parameter_sets(path, sets, nullptr)) return 2;
   if (adjust) adjust(doc);
@@ -70,11 +87,25 @@ int run_job_file(const std::string& path, const std::vector<std::string>& sets, 
     std::cerr << "error: " << path << ": " << e.field << ": " << e.rule << "\n";
     return 2;
   }
+  if (worker) {
+    try {
+      jobs::serve_evaluations(job, *farm);
+    } catch (const std::exception& e) {
+      std::cerr << "error: MPI rank " << farm->rank() << ": " << e.what() << "\n";
+      return 1;
+    }
+    return 0;
+  }
+  if (farm) {  // one line, also with --quiet: which launch this was
+    std::fprintf(stderr, "MPI task farm: %d ranks, rank 0 runs the %s and %d simulate\n", session->size(), kind.c_str(),
+                 session->size() - 1);
+  }
   ProgressPrinter printer(quiet);
   jobs::JobHooks hooks;
   hooks.progress = [&](const jobs::JobProgress& p) { printer(p); };
   try {
-    result = jobs::execute_job(job, out_dir, {1, workers, nullptr}, hooks);
+    jobs::JobOptions options{1, workers, nullptr, farm ? &*farm : nullptr};
+    result = jobs::execute_job(job, out_dir, options, hooks);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.field << ": " << e.rule << "\n";
     return 2;

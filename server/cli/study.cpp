@@ -10,8 +10,8 @@ using nlohmann::json;
 
 int run_study(const StudyOptions& o) {
   json r;
-  const int rc = run_job_file(o.job_path, o.sets, "study", o.out_dir, o.workers, o.quiet, r);
-  if (rc != 0) return rc;
+  const int rc = run_job_file(o.job_path, o.sets, "study", o.out_dir, o.workers, o.quiet, r, {}, o.exec);
+  if (rc != 0 || r.is_null()) return rc;  // null: an MPI worker rank
   for (const json& b : r["baseline"]) {
     std::printf("baseline %-10s %-14s %9.3f ± %.3f %s\n", b["experiment"].get<std::string>().c_str(),
                 b["observable"].get<std::string>().c_str(), b["mean"].get<double>(), b["se"].get<double>(),
