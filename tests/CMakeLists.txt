@@ -97,6 +97,26 @@ add_test(NAME api.KillRestartTest COMMAND ${Python3_EXECUTABLE} -m unittest -v t
 set_tests_properties(api.KillRestartTest PROPERTIES LABELS api TIMEOUT 900
                      ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;OMP_WAIT_POLICY=PASSIVE")
 
+# The MPI task farm (docs/mpi.md) under mpirun on loopback: a small DEM calibration under 2 and 3
+# ranks bit for bit against the local executor, a worker killed with SIGKILL (tests/mpi), and the
+# farm's own cost per task on empty tasks (tests/mpi/farm_overhead.cpp, also a smoke test).
+add_executable(mpi_farm_overhead mpi/farm_overhead.cpp)
+target_link_libraries(mpi_farm_overhead PRIVATE calibrate)
+demcal_warnings(mpi_farm_overhead)
+execute_process(COMMAND id -u OUTPUT_VARIABLE DEMCAL_UID OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(DEMCAL_MPIRUN ${MPIEXEC_EXECUTABLE} --oversubscribe)
+if(DEMCAL_UID STREQUAL "0")
+  list(APPEND DEMCAL_MPIRUN --allow-run-as-root)
+endif()
+add_test(NAME mpi.farm_overhead COMMAND ${DEMCAL_MPIRUN} -np 3 $<TARGET_FILE:mpi_farm_overhead> 300 50)
+set_tests_properties(mpi.farm_overhead PROPERTIES LABELS mpi TIMEOUT 60)
+foreach(cls BitIdentical DeadWorker)
+  add_test(NAME mpi.${cls} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_mpi_farm.${cls}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/mpi)
+  set_tests_properties(mpi.${cls} PROPERTIES LABELS mpi TIMEOUT 300
+                       ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;MPIRUN=${MPIEXEC_EXECUTABLE};OMP_WAIT_POLICY=PASSIVE")
+endforeach()
+
 # The fuzz smoke run: 20 s per libFuzzer target (tests/fuzz, built with clang by scripts/fuzz).
 add_test(NAME fuzz.smoke COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --smoke WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(fuzz.smoke PROPERTIES LABELS fuzz TIMEOUT 600 ENVIRONMENT "DEMCAL_BUILD_DIR=${PROJECT_BINARY_DIR}")
