@@ -8,4 +8,7 @@ find_package(NLopt REQUIRED)
 find_package(SQLiteCpp REQUIRED)
 find_package(SQLite3 REQUIRED)
 # The MPI task farm (calibrate/exec/mpi_farm.cpp, docs/mpi.md): Open MPI's libopenmpi-dev.
+# Only MPI's C interface is used: the C++ bindings (deprecated, and a second library to link)
+# are kept out of the headers.
+set(MPI_CXX_SKIP_MPICXX ON)
 find_package(MPI REQUIRED COMPONENTS CXX)

@@ -12,6 +12,8 @@ set(DEMCAL_BUILD_DIR ${ROOT}/build CACHE PATH "The main build (libdem.a, libcali
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+set(MPI_CXX_SKIP_MPICXX ON)  # libcalibrate.a holds the MPI task farm (MPI's C interface)
+find_package(MPI REQUIRED COMPONENTS CXX)
 
 set(SAN address,undefined)
 include(${ROOT}/calibrate/fuzzed_sources.cmake)
@@ -29,7 +31,7 @@ target_compile_options(fuzz_codecs PUBLIC -O1 -g -fdebug-prefix-map=${ROOT}=. -f
 foreach(t job_codec measured_data lammps_data)
   add_executable(fuzz_${t} fuzz_${t}.cpp $<TARGET_OBJECTS:fuzz_codecs>)
   target_link_libraries(fuzz_${t} PRIVATE fuzz_codecs ${DEMCAL_BUILD_DIR}/calibrate/libcalibrate.a
-                        ${DEMCAL_BUILD_DIR}/dem/libdem.a nlopt SQLiteCpp sqlite3 gomp Threads::Threads)
+                        ${DEMCAL_BUILD_DIR}/dem/libdem.a nlopt SQLiteCpp sqlite3 gomp Threads::Threads MPI::MPI_CXX)
   target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer,${SAN})
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer,${SAN})
 endforeach()
