@@ -65,11 +65,16 @@ int World::add_body(const BodyDef& b) {
   bool single = b.radii.size() == 1 && b.offsets[0].squaredNorm() == 0.0;
   single_sphere_.push_back(single ? 1 : 0);
   for (size_t k = 0; k < b.radii.size(); ++k) {
+    sub_slot_.push_back(n_subs());
+    id_sub_body_.push_back(id);
     sub_body_.push_back(id);
     sub_r_.push_back(b.radii[k]);
     sub_offset_.push_back(b.offsets[k]);
   }
   sub_begin_.push_back(n_subs());
+  id_sub_begin_.push_back(n_subs());
+  body_slot_.push_back(id);
+  body_id_.push_back(id);
   // Angular momentum from ω: L = R I Rᵀ ω.
   const Eigen::Matrix3d R = q_[id].toRotationMatrix();
   L_.push_back(R * b.inertia.cwiseProduct(R.transpose() * b.omega));
@@ -77,7 +82,8 @@ int World::add_body(const BodyDef& b) {
   return id;
 }
 
-void World::set_omega(int b, const Vec3& w) {
+void World::set_omega(int id, const Vec3& w) {
+  const int b = body_slot_[id];
   const Eigen::Matrix3d R = q_[b].toRotationMatrix();
   L_[b] = R * I_[b].cwiseProduct(R.transpose() * w);
   w_[b] = w;
@@ -193,15 +199,18 @@ void World::finalize() {
   wall_near_.assign(n, 0);
   wall_disp_built_.assign(nw, Vec3::Zero());
   if (nw > 32) throw SimulationError("at most 32 walls are supported");
-  pairs_.reserve(static_cast<size_t>(n) * 8);
-  pairs_scratch_.reserve(static_cast<size_t>(n) * 8);
-  candidates_.reserve(static_cast<size_t>(n) * 8);
+  const size_t capacity = static_cast<size_t>(n) * 8;
+  for (auto* v : {&pair_ij_, &candidates_}) v->reserve(capacity);
+  for (auto* v : {&pair_touch_, &touch_scratch_}) v->reserve(capacity);
+  for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
+  if (def_.threads > 1) pair_result_.reserve(capacity);
   for (int b = 0; b < n_bodies(); ++b) {
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + q_[b] * sub_offset_[s];
   }
   finalized_ = true;
   rebuilds_ = 0;
   update_neighbours();
+  add_gravity();
   pair_forces();
   wall_forces();
   sum_forces();
@@ -239,6 +248,116 @@ void World::drift_and_update_subs() {
   for (Wall& w : walls_) w.displacement += dt_ * w.velocity;
 }
 
+namespace {
+
+/// The bits of a 21-bit integer spread to every third bit (for a 63-bit Morton code).
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffull;
+  v = (v | v << 16) & 0x1f0000ff0000ffull;
+  v = (v | v << 8) & 0x100f00f00f00f00full;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+  v = (v | v << 2) & 0x1249249249249249ull;
+  return v;
+}
+
+/// v[k] = old v[order[k]], through a scratch vector of the same type (swapped in, so both keep
+/// their capacity: no allocation after the first call at one size).
+template <typename T>
+void permute(std::vector<T>& v, const std::vector<int>& order, std::vector<T>& scratch) {
+  scratch.resize(v.size());
+  for (size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
+  v.swap(scratch);
+}
+
+}  // namespace
+
+void World::sort_storage() {
+  // Morton order of the body centres on cells of the neighbour grid's width (2 r_max + skin),
+  // ties broken by the current slot: a pure function of the state.
+  const int nb = n_bodies(), n = n_subs(), nw = n_walls();
+  SortScratch& t = sort_;
+  Vec3 lo = x_[0];
+  double r_max = 0;
+  for (int b = 0; b < nb; ++b) lo = lo.cwiseMin(x_[b]);
+  for (double r : sub_r_) r_max = std::max(r_max, r);
+  const double inv_h = 1.0 / (2.0 * r_max + skin_);
+  t.keys.resize(nb);
+  for (int b = 0; b < nb; ++b) {
+    auto cell = [&](double u) { return static_cast<std::uint64_t>(std::min(u * inv_h, 2097151.0)); };
+    const Vec3 u = x_[b] - lo;
+    t.keys[b] = {spread_bits(cell(u.x())) | spread_bits(cell(u.y())) << 1 | spread_bits(cell(u.z())) << 2, b};
+  }
+  std::sort(t.keys.begin(), t.keys.end());
+  sorted_at_step_ = steps_;
+  ++sorts_;
+  t.body_order.resize(nb);
+  bool moved = false;
+  for (int k = 0; k < nb; ++k) {
+    t.body_order[k] = t.keys[k].second;
+    moved = moved || t.body_order[k] != k;
+  }
+  if (!moved) return;
+
+  // Sub-spheres follow their bodies, each body's block in its own order.
+  t.sub_order.resize(n);
+  t.sub_new.resize(n);
+  int next = 0;
+  for (int k = 0; k < nb; ++k) {
+    const int old = t.body_order[k];
+    for (int s = sub_begin_[old]; s < sub_begin_[old + 1]; ++s) {
+      t.sub_order[next] = s;
+      t.sub_new[s] = next++;
+    }
+  }
+  for (std::vector<Vec3>* v : {&x_, &v_, &w_, &L_, &f_, &tau_, &I_, &inv_I_}) permute(*v, t.body_order, t.vec3);
+  permute(q_, t.body_order, t.quat);
+  for (std::vector<double>* v : {&m_, &inv_m_, &inv_I_min_, &I_mean_}) permute(*v, t.body_order, t.real);
+  permute(species_, t.body_order, t.integer);
+  permute(body_id_, t.body_order, t.integer);
+  permute(single_sphere_, t.body_order, t.flag);
+  for (std::vector<Vec3>* v : {&sub_offset_, &sub_x_, &wall_force_, &wall_torque_}) permute(*v, t.sub_order, t.vec3);
+  permute(sub_r_, t.sub_order, t.real);
+  for (std::vector<std::uint32_t>* v : {&wall_touch_, &wall_near_}) permute(*v, t.sub_order, t.mask);
+  t.hist.resize(wall_hist_.size());
+  for (int s = 0; s < n; ++s) {
+    std::copy_n(wall_hist_.begin() + static_cast<std::ptrdiff_t>(t.sub_order[s]) * nw, nw,
+                t.hist.begin() + static_cast<std::ptrdiff_t>(s) * nw);
+  }
+  wall_hist_.swap(t.hist);
+  t.integer.resize(nb);  // sub-sphere counts in the new order
+  for (int k = 0; k < nb; ++k) t.integer[k] = sub_begin_[t.body_order[k] + 1] - sub_begin_[t.body_order[k]];
+  for (int k = 0; k < nb; ++k) {
+    body_slot_[body_id_[k]] = k;
+    sub_begin_[k + 1] = sub_begin_[k] + t.integer[k];  // sub_begin_[0] stays 0
+  }
+  for (int k = 0; k < nb; ++k) {
+    for (int s = sub_begin_[k]; s < sub_begin_[k + 1]; ++s) sub_body_[s] = k;
+  }
+  for (int& slot : sub_slot_) slot = t.sub_new[slot];
+
+  // The pair list in the new numbering, i < j again and sorted for the merge; a pair whose ends
+  // swap sees its history from the other side: the tangential elongation and the rolling spring
+  // torque, both taken on i, change sign.
+  const int np = static_cast<int>(pair_ij_.size());
+  for (int p = 0; p < np; ++p) {
+    auto& [i, j] = pair_ij_[p];
+    i = t.sub_new[i];
+    j = t.sub_new[j];
+    if (i > j) {
+      std::swap(i, j);
+      pair_hist_[p].delta_t = -pair_hist_[p].delta_t;
+      pair_hist_[p].m_roll = -pair_hist_[p].m_roll;
+    }
+  }
+  t.integer.resize(np);
+  for (int p = 0; p < np; ++p) t.integer[p] = p;
+  std::sort(t.integer.begin(), t.integer.end(), [&](int a, int b) { return pair_ij_[a] < pair_ij_[b]; });
+  permute(pair_ij_, t.integer, t.ij);
+  permute(pair_touch_, t.integer, t.flag);
+  permute(pair_hist_, t.integer, t.hist);
+}
+
 void World::update_neighbours() {
   const int n = n_subs();
   if (rebuilds_ > 0) {
@@ -250,6 +369,7 @@ void World::update_neighbours() {
     }
     if (!need) return;
   }
+  if (def_.sort_interval > 0 && (sorts_ == 0 || steps_ - sorted_at_step_ >= def_.sort_interval)) sort_storage();
   // Walls a sub-sphere may reach before the next build (it and the wall each move < skin/2).
   for (int s = 0; s < n; ++s) {
     std::uint32_t near = 0;
@@ -262,45 +382,47 @@ void World::update_neighbours() {
   for (int k = 0; k < n_walls(); ++k) wall_disp_built_[k] = walls_[k].displacement;
   grid_.find_pairs(sub_x_, sub_r_, sub_body_, skin_, candidates_);
   // Merge: both lists are sorted by (i, j); histories of surviving pairs carry over.
-  pairs_scratch_.clear();
+  touch_scratch_.clear();
+  hist_scratch_.clear();
   size_t k = 0;
-  for (const auto& [i, j] : candidates_) {
-    while (k < pairs_.size() && (pairs_[k].i < i || (pairs_[k].i == i && pairs_[k].j < j))) ++k;
-    PairContact pc{i, j, ContactHistory{}, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), false};
-    if (k < pairs_.size() && pairs_[k].i == i && pairs_[k].j == j) {
-      pc.hist = pairs_[k].hist;
-      pc.touching = pairs_[k].touching;
-    }
-    pairs_scratch_.push_back(pc);
+  for (const auto& ij : candidates_) {
+    while (k < pair_ij_.size() && pair_ij_[k] < ij) ++k;
+    const bool kept = k < pair_ij_.size() && pair_ij_[k] == ij;
+    touch_scratch_.push_back(kept ? pair_touch_[k] : 0);
+    hist_scratch_.push_back(kept ? pair_hist_[k] : ContactHistory{});
   }
-  pairs_.swap(pairs_scratch_);
+  pair_ij_.swap(candidates_);
+  pair_touch_.swap(touch_scratch_);
+  pair_hist_.swap(hist_scratch_);
+  if (def_.threads > 1) pair_result_.resize(pair_ij_.size());
   sub_x_built_ = sub_x_;
   ++rebuilds_;
 }
 
 void World::pair_forces() {
-  const int np = static_cast<int>(pairs_.size());
+  // One thread adds each touching pair's force and torques to its bodies as it goes; several
+  // store them in the pair's result slot for sum_forces. Either way the additions happen in pair
+  // order with the same operands, so the state is the same bits for every thread count.
+  const int np = static_cast<int>(pair_ij_.size());
   const int ns = static_cast<int>(def_.species.size());
   const LeverArm lever = def_.lever_arm;
   const double dt = dt_;
-#pragma omp parallel for schedule(static) num_threads(def_.threads) if (np > 256)
+  const bool direct = def_.threads <= 1;
+#pragma omp parallel for schedule(static) num_threads(def_.threads) if (!direct && np > 256)
   for (int p = 0; p < np; ++p) {
-    PairContact& pc = pairs_[p];
-    const Vec3 d = sub_x_[pc.i] - sub_x_[pc.j];
-    const double r_i = sub_r_[pc.i], r_j = sub_r_[pc.j];
+    const auto [i, j] = pair_ij_[p];
+    const Vec3 d = sub_x_[i] - sub_x_[j];
+    const double r_i = sub_r_[i], r_j = sub_r_[j];
     const double dist2 = d.squaredNorm();
     const double reach = r_i + r_j;
     if (dist2 >= reach * reach) {
-      if (pc.touching) {
-        pc.hist = ContactHistory{};
-        pc.touching = false;
-        pc.force.setZero();
-        pc.torque_i.setZero();
-        pc.torque_j.setZero();
+      if (pair_touch_[p]) {
+        pair_hist_[p] = ContactHistory{};
+        pair_touch_[p] = 0;
       }
       continue;
     }
-    const int bi = sub_body_[pc.i], bj = sub_body_[pc.j];
+    const int bi = sub_body_[i], bj = sub_body_[j];
     const double dist = std::sqrt(dist2);
     ContactGeometry g;
     g.n = d / dist;
@@ -309,7 +431,7 @@ void World::pair_forces() {
     g.r_i = r_i;
     g.r_j = r_j;
     g.m_star = m_[bi] * m_[bj] / (m_[bi] + m_[bj]);
-    const Vec3 c = sub_x_[pc.i] - (r_i - 0.5 * g.delta) * g.n;  // contact point
+    const Vec3 c = sub_x_[i] - (r_i - 0.5 * g.delta) * g.n;  // contact point
     const Vec3 arm_i = c - x_[bi], arm_j = c - x_[bj];
     g.v_rel = (v_[bi] + w_[bi].cross(arm_i)) - (v_[bj] + w_[bj].cross(arm_j));
     g.w_i = &w_[bi];
@@ -332,11 +454,18 @@ void World::pair_forces() {
     g.I_roll = 1.0 / (1.0 / (I_mean_[bi] + m_[bi] * g.lever_i * g.lever_i) +
                       1.0 / (I_mean_[bj] + m_[bj] * g.lever_j * g.lever_j));
     const ContactConstants& cc = pair_constants_[species_[bi] * ns + species_[bj]];
-    const ContactResult r = compute_contact(cc, g, pc.hist, dt);
-    pc.force = r.force;
-    pc.torque_i = arm_i.cross(r.force) + r.torque_roll_i;
-    pc.torque_j = arm_j.cross(-r.force) + r.torque_roll_j;
-    pc.touching = true;
+    const ContactResult r = compute_contact(cc, g, pair_hist_[p], dt);
+    const Vec3 torque_i = arm_i.cross(r.force) + r.torque_roll_i;
+    const Vec3 torque_j = arm_j.cross(-r.force) + r.torque_roll_j;
+    pair_touch_[p] = 1;
+    if (direct) {
+      f_[bi] += r.force;
+      f_[bj] -= r.force;
+      tau_[bi] += torque_i;
+      tau_[bj] += torque_j;
+    } else {
+      pair_result_[p] = {r.force, torque_i, torque_j};
+    }
   }
 }
 
@@ -391,21 +520,35 @@ void World::wall_forces() {
     wall_torque_[s] = T_sum;
     wall_touch_[s] = touch;
   }
+  if (def_.threads > 1) return;  // sum_forces adds them after the pairs
+  for (int s = 0; s < n; ++s) {
+    if (!wall_touch_[s]) continue;
+    f_[sub_body_[s]] += wall_force_[s];
+    tau_[sub_body_[s]] += wall_torque_[s];
+  }
 }
 
-void World::sum_forces() {
+void World::add_gravity() {
   const int nb = n_bodies();
   for (int b = 0; b < nb; ++b) {
     f_[b] = m_[b] * def_.gravity;
     tau_[b].setZero();
   }
-  for (const PairContact& pc : pairs_) {
-    if (!pc.touching) continue;
-    const int bi = sub_body_[pc.i], bj = sub_body_[pc.j];
-    f_[bi] += pc.force;
-    f_[bj] -= pc.force;
-    tau_[bi] += pc.torque_i;
-    tau_[bj] += pc.torque_j;
+}
+
+void World::sum_forces() {
+  // Several threads: the pairs' results in pair order, then the walls' in sub-sphere order — the
+  // additions one thread made as it went (pair_forces, wall_forces).
+  if (def_.threads <= 1) return;
+  const int np = static_cast<int>(pair_ij_.size());
+  for (int p = 0; p < np; ++p) {
+    if (!pair_touch_[p]) continue;
+    const PairResult& pr = pair_result_[p];
+    const int bi = sub_body_[pair_ij_[p].first], bj = sub_body_[pair_ij_[p].second];
+    f_[bi] += pr.force;
+    f_[bj] -= pr.force;
+    tau_[bi] += pr.torque_i;
+    tau_[bj] += pr.torque_j;
   }
   const int n = n_subs();
   for (int s = 0; s < n; ++s) {
@@ -420,6 +563,7 @@ void World::step() {
   half_kick();
   drift_and_update_subs();
   update_neighbours();
+  add_gravity();
   pair_forces();
   wall_forces();
   sum_forces();
@@ -448,26 +592,26 @@ int World::bodies_touching_wall(int k) const {
 
 int World::n_touching_pairs() const {
   int c = 0;
-  for (const PairContact& pc : pairs_) c += pc.touching ? 1 : 0;
+  for (char t : pair_touch_) c += t ? 1 : 0;
   return c;
 }
 
 Energies World::energies(bool with_elastic) const {
   Energies e;
-  for (int b = 0; b < n_bodies(); ++b) {
+  for (const int b : body_slot_) {  // id order: the sums do not depend on the storage order
     e.kinetic_translation += 0.5 * m_[b] * v_[b].squaredNorm();
     e.kinetic_rotation += 0.5 * w_[b].dot(L_[b]);
     e.potential -= m_[b] * def_.gravity.dot(x_[b]);
   }
   if (!with_elastic) return e;
   const int ns = static_cast<int>(def_.species.size());
-  for (const PairContact& pc : pairs_) {
-    if (!pc.touching) continue;
-    const double r_i = sub_r_[pc.i], r_j = sub_r_[pc.j];
-    const double delta = r_i + r_j - (sub_x_[pc.i] - sub_x_[pc.j]).norm();
+  for (size_t p = 0; p < pair_ij_.size(); ++p) {
+    if (!pair_touch_[p]) continue;
+    const auto [i, j] = pair_ij_[p];
+    const double r_i = sub_r_[i], r_j = sub_r_[j];
+    const double delta = r_i + r_j - (sub_x_[i] - sub_x_[j]).norm();
     if (delta <= 0) continue;
-    const ContactConstants& cc =
-        pair_constants_[species_[sub_body_[pc.i]] * ns + species_[sub_body_[pc.j]]];
+    const ContactConstants& cc = pair_constants_[species_[sub_body_[i]] * ns + species_[sub_body_[j]]];
     const ContactEnergy ce = contact_energy(cc, r_i, r_j, delta);
     e.elastic += ce.elastic;
     e.cohesion += ce.cohesion;
@@ -496,7 +640,7 @@ std::uint64_t World::state_hash() const {
       h *= 1099511628211ull;
     }
   };
-  for (int b = 0; b < n_bodies(); ++b) {
+  for (const int b : body_slot_) {  // id order
     mix(x_[b].data(), sizeof(double) * 3);
     mix(v_[b].data(), sizeof(double) * 3);
     mix(L_[b].data(), sizeof(double) * 3);

@@ -10,6 +10,12 @@
 //    bit-identical for ANY thread count. Threads only compute per-contact results into the
 //    contact's own slot; forces are then summed onto bodies serially in contact order, which is
 //    creation order of the sorted (i, j) pair list. See docs/architecture.md.
+//  - Stable numbering: a body keeps the index add_body gave it, a sub-sphere its index in
+//    add order, in every accessor. Internally bodies and their sub-spheres are stored in
+//    spatial order (a Morton curve over the body centres, re-sorted at the first neighbour-list
+//    rebuild after every `sort_interval` steps), so that a contact's two bodies, a body's
+//    contacts and a thread's share of the pair list lie close in memory; the storage order is a
+//    function of the state and the step count only, so it keeps the determinism above.
 //
 // Step pipeline (World::step): half kick → drift (positions, orientations, sub-sphere
 // positions, walls) → neighbour list update if any sub-sphere moved more than skin/2 →
@@ -59,6 +65,7 @@ struct WorldDef {
   double skin = 0;                   ///< Verlet skin, 0 = half the smallest sub-sphere radius (unit: m)
   LeverArm lever_arm = LeverArm::kCentreOfMass;
   int threads = 1;
+  int sort_interval = 1000;          ///< steps between spatial re-sorts of the storage, 0 = add order
 };
 
 /// A rigid body about to be added: sub-spheres in the body frame, centred on the centre of mass,
@@ -106,22 +113,29 @@ class World {
   double rayleigh_time() const { return rayleigh_time_; }
   std::int64_t steps() const { return steps_; }
   std::int64_t rebuilds() const { return rebuilds_; }
-  const Vec3& position(int b) const { return x_[b]; }
-  const Vec3& velocity(int b) const { return v_[b]; }
-  const Vec3& omega(int b) const { return w_[b]; }
-  const Quat& orientation(int b) const { return q_[b]; }
-  const Vec3& force(int b) const { return f_[b]; }
-  double mass(int b) const { return m_[b]; }
-  int species_of(int b) const { return species_[b]; }
-  int sub_begin(int b) const { return sub_begin_[b]; }
-  int sub_count(int b) const { return sub_begin_[b + 1] - sub_begin_[b]; }
-  const Vec3& sub_position(int s) const { return sub_x_[s]; }
-  double sub_radius(int s) const { return sub_r_[s]; }
-  int sub_body(int s) const { return sub_body_[s]; }
+  const Vec3& position(int b) const { return x_[body_slot_[b]]; }
+  const Vec3& velocity(int b) const { return v_[body_slot_[b]]; }
+  const Vec3& omega(int b) const { return w_[body_slot_[b]]; }
+  const Quat& orientation(int b) const { return q_[body_slot_[b]]; }
+  const Vec3& force(int b) const { return f_[body_slot_[b]]; }
+  double mass(int b) const { return m_[body_slot_[b]]; }
+  int species_of(int b) const { return species_[body_slot_[b]]; }
+  int sub_begin(int b) const { return id_sub_begin_[b]; }
+  int sub_count(int b) const { return id_sub_begin_[b + 1] - id_sub_begin_[b]; }
+  const Vec3& sub_position(int s) const { return sub_x_[sub_slot_[s]]; }
+  double sub_radius(int s) const { return sub_r_[sub_slot_[s]]; }
+  int sub_body(int s) const { return id_sub_body_[s]; }
   /// Sum of wall contact forces on sub-sphere s this step (zero when it touches no wall).
-  Vec3 sub_wall_force(int s) const { return wall_touch_[s] ? wall_force_[s] : Vec3::Zero(); }
-  const Vec3& angular_momentum(int b) const { return L_[b]; }
-  const Vec3& torque(int b) const { return tau_[b]; }
+  Vec3 sub_wall_force(int s) const {
+    const int t = sub_slot_[s];
+    return wall_touch_[t] ? wall_force_[t] : Vec3::Zero();
+  }
+  const Vec3& angular_momentum(int b) const { return L_[body_slot_[b]]; }
+  const Vec3& torque(int b) const { return tau_[body_slot_[b]]; }
+  /// Spatial re-sorts of the storage so far (the first build's included), and where body b is
+  /// stored now (for tests and diagnostics: the accessors above never need it).
+  std::int64_t sorts() const { return sorts_; }
+  int slot_of(int b) const { return body_slot_[b]; }
   Wall& wall(int k) { return walls_[k]; }
   const Wall& wall(int k) const { return walls_[k]; }
   int n_walls() const { return static_cast<int>(walls_.size()); }
@@ -137,7 +151,7 @@ class World {
   std::uint64_t state_hash() const;
 
   // --- write access for scenarios and tests ---
-  void set_velocity(int b, const Vec3& v) { v_[b] = v; }
+  void set_velocity(int b, const Vec3& v) { v_[body_slot_[b]] = v; }
   void set_omega(int b, const Vec3& w);
   void set_gravity(const Vec3& g) { def_.gravity = g; }
   /// Raised by another thread to stop a long run; checked by scenario loops.
@@ -147,19 +161,18 @@ class World {
   const WorldDef& def() const { return def_; }
 
  private:
-  struct PairContact {       // 104 bytes: indices, history, results
-    int i, j;                // sub-sphere indices, i < j
-    ContactHistory hist;     // carried across steps and list rebuilds
+  struct PairResult {         // what a touching pair does, for the threads' summation
     Vec3 force;              // on body of i (unit: N)
     Vec3 torque_i, torque_j; // about the bodies' centres of mass (unit: N m)
-    bool touching;
   };
 
   void drift_and_update_subs();
   void update_neighbours();
+  void sort_storage();
   void pair_forces();
   void wall_forces();
   void sum_forces();
+  void add_gravity();
   void half_kick();
   void update_omega(int b);
   void rotate_body(int b);
@@ -184,9 +197,13 @@ class World {
   std::vector<double> sub_r_;
   std::vector<Vec3> sub_offset_, sub_x_, sub_x_built_;
 
-  // Contacts.
-  std::vector<PairContact> pairs_, pairs_scratch_;
-  std::vector<std::pair<int, int>> candidates_;
+  // Contacts: the Verlet list as structure of arrays, sorted by (i, j) of sub-sphere slots,
+  // i < j. Every listed pair is tested each step (8 bytes of indices read); the history (48
+  // bytes) and the results (72) are touched only while the pair touches.
+  std::vector<std::pair<int, int>> pair_ij_, candidates_;
+  std::vector<char> pair_touch_, touch_scratch_;
+  std::vector<ContactHistory> pair_hist_, hist_scratch_;
+  std::vector<PairResult> pair_result_;  // written only when threads > 1 (see pair_forces)
   CellGrid grid_;
   std::vector<ContactHistory> wall_hist_;  // n_subs × n_walls
   std::vector<Vec3> wall_force_, wall_torque_;  // per sub-sphere, summed over walls
@@ -194,8 +211,26 @@ class World {
   std::vector<std::uint32_t> wall_near_;        // per sub-sphere, bit k = within reach + skin at the last build
   std::vector<Vec3> wall_disp_built_;           // wall displacements at the last build
 
+  // Stable numbering (ids, in add order) against storage slots (spatial order).
+  std::vector<int> body_slot_, body_id_;     // id → slot, slot → id
+  std::vector<int> sub_slot_;                // sub-sphere id → slot
+  std::vector<int> id_sub_begin_{0};         // body id → its first sub-sphere id
+  std::vector<int> id_sub_body_;             // sub-sphere id → body id
+  struct SortScratch {                       // reused by every re-sort: no allocation after the first
+    std::vector<std::pair<std::uint64_t, int>> keys;
+    std::vector<std::pair<int, int>> ij;
+    std::vector<int> body_order, sub_order, sub_new;  // new slot → old slot; old sub slot → new
+    std::vector<Vec3> vec3;
+    std::vector<Quat> quat;
+    std::vector<double> real;
+    std::vector<int> integer;
+    std::vector<char> flag;
+    std::vector<std::uint32_t> mask;
+    std::vector<ContactHistory> hist;
+  } sort_;
+
   double time_ = 0, dt_ = 0, rayleigh_time_ = 0, skin_ = 0;
-  std::int64_t steps_ = 0, rebuilds_ = 0;
+  std::int64_t steps_ = 0, rebuilds_ = 0, sorts_ = 0, sorted_at_step_ = 0;
   bool finalized_ = false;
   const std::atomic<bool>* stop_ = nullptr;
 };

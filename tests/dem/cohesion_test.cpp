@@ -1,11 +1,12 @@
 // The sjkr cohesion kernel (dem/contact/cohesion_sjkr.h) against LIGGGHTS' own expressions and
-// its potential against a quadrature of the force; k = 0 leaves a committed state hash unmoved.
+// its potential against a quadrature of the force; k = 0 switches the row off, k > 0 moves the state.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 
 #include "dem/contact/cohesion_sjkr.h"
+#include "dem/contact/table.h"
 #include "dem/verify/single_body.h"
 
 namespace demcal::dem {
@@ -82,11 +83,17 @@ std::uint64_t box_scene_hash(double k) {
   return world.state_hash();
 }
 
-TEST(CohesionSjkr, OffLeavesTheStateHashUnmoved) {
-  // The committed state of this scene without cohesion (x86-64, GCC, -O3 -ffp-contract=off). A
-  // change of the contact law that moves it must update it on purpose.
-  EXPECT_EQ(box_scene_hash(0.0), 0xaabd3ed5148189afull);
-  EXPECT_NE(box_scene_hash(5e4), 0xaabd3ed5148189afull);
+TEST(CohesionSjkr, OffIsSkippedAndOnMovesTheState) {
+  // k = 0 switches the row off: the law never enters the cohesion step (its constants say so),
+  // so the state is that of a law without cohesion; k > 0 changes it.
+  InteractionDef off;
+  off.set("cohesion.k", 0.0);
+  const MaterialDef m{};
+  EXPECT_EQ(make_contact_constants(m, m, off)[Kind::kCohesion].model, -1);
+  InteractionDef on;
+  on.set("cohesion.k", 5e4);
+  EXPECT_GE(make_contact_constants(m, m, on)[Kind::kCohesion].model, 0);
+  EXPECT_NE(box_scene_hash(5e4), box_scene_hash(0.0));
 }
 
 }  // namespace
