@@ -58,7 +58,10 @@ EvalOutcome decode_outcome(const std::string& text) {
   o.error = j.value("error", std::string());
   o.wall_s = j.value("wall_s", 0.0);
   o.cancelled = j.value("cancelled", false);
-  for (auto it = j["files"].begin(); it != j["files"].end(); ++it) o.files.emplace_back(it.key(), it.value().get<std::string>());
+  const auto files = j.find("files");  // absent or not an object: a hostile or broken worker
+  if (files != j.end() && files->is_object()) {
+    for (auto it = files->begin(); it != files->end(); ++it) o.files.emplace_back(it.key(), it.value().get<std::string>());
+  }
   return o;
 }
 

@@ -1,11 +1,15 @@
 // The MPI task farm (calibrate/exec/mpi_farm.h). Messages are text on MPI_COMM_WORLD: rank 0
-// sends a task as "<id>\n<task JSON>", a worker answers "<id>\n<outcome JSON>" and sends
-// heartbeats "<id> <t> <t_max> <phase> <steps> <wall_s>" while it runs; rank 0 polls with
-// MPI_Iprobe, so no call ever waits on a rank that may be gone.
+// sends a task as "<id>\n<task JSON>" (the JSON names its job, 0 for none), a job's text as
+// "<job id>\n<text>" before the worker's first task of it, a worker answers "<id>\n<outcome
+// JSON>" and sends heartbeats "<id> <t> <t_max> <phase> <steps> <wall_s>" while it runs; rank 0
+// polls with MPI_Iprobe, so no call ever waits on a rank that may be gone. Messages from one
+// rank to another arrive in the order sent (MPI's non-overtaking rule; the receiver probes any
+// tag), so a job's text is always there before its tasks.
 #include "calibrate/exec/mpi_farm.h"
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -24,7 +28,7 @@ using nlohmann::json;
 
 namespace {
 
-enum Tag : int { kTask = 1, kStop = 2, kPing = 3, kBeat = 4, kResult = 5 };
+enum Tag : int { kTask = 1, kStop = 2, kPing = 3, kBeat = 4, kResult = 5, kJob = 6 };
 constexpr auto kPoll = std::chrono::microseconds(100);  // sleep between polls when nothing came
 
 double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -120,16 +124,81 @@ void MpiFarm::lose(int worker, const std::string& why) {
                why.c_str(), static_cast<int>(alive_.size()), size_ - 1);
 }
 
+std::uint64_t MpiFarm::new_job_id() { return next_job_++; }
+
+void MpiFarm::send_task(int w, size_t k, const EvalTask& task, const FarmJob* job) {
+  const std::uint64_t job_id = job ? job->id : 0;
+  if (job_id != 0) {
+    auto& known = known_[w];
+    if (std::find(known.begin(), known.end(), job_id) == known.end()) {
+      send(w, kJob, std::to_string(job_id) + "\n" + job->text);
+      known.push_back(job_id);
+      if (known.size() > kJobsKept) known.pop_front();  // the worker forgets the same one
+    }
+  }
+  const std::uint64_t id = next_id_++;
+  const json t = {{"request", task.request}, {"key", task.key}, {"want_files", task.want_files}, {"job", job_id}};
+  send(w, kTask, std::to_string(id) + "\n" + t.dump());
+  busy_[w] = {id, k, Clock::now()};
+}
+
+void MpiFarm::ping_idle(Clock::time_point now) {
+  if (seconds(now - last_ping_) <= settings_.silence_s / 4) return;
+  for (int w : alive_) {
+    if (!busy_.count(w)) send(w, kPing, "0\n");
+  }
+  last_ping_ = now;
+}
+
 std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const ExecutorCalls& calls) {
+  return run(tasks, calls, nullptr, settings_.stop);
+}
+
+void MpiFarm::keep_alive() {
+  if (rank_ != 0) return;
+  std::unique_lock<std::timed_mutex> lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock() || stopped_) return;  // a run pings on its own
+  int flag = 0;
+  MPI_Status st;
+  while (MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st) == MPI_SUCCESS && flag) {
+    const int w = st.MPI_SOURCE;
+    const std::uint64_t id = split_id(receive(st), nullptr);
+    auto b = busy_.find(w);
+    if (b == busy_.end() || b->second.id != id) continue;
+    b->second.heard = Clock::now();
+    if (st.MPI_TAG == kResult) busy_.erase(b);  // a task of a cancelled run: nobody waits for it
+  }
+  const auto now = Clock::now();
+  for (auto b = busy_.begin(); b != busy_.end();) {
+    if (seconds(now - b->second.heard) <= settings_.silence_s) {
+      ++b;
+      continue;
+    }
+    const int w = b->first;
+    b = busy_.erase(b);
+    char why[96];
+    std::snprintf(why, sizeof why, "sent nothing for %.0f s", settings_.silence_s);
+    lose(w, why);
+  }
+  ping_idle(now);
+  reap_sends(false);
+}
+
+std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const ExecutorCalls& calls,
+                                      const FarmJob* job, const std::atomic<bool>* stop) {
   if (rank_ != 0) throw std::logic_error("MpiFarm::run is for rank 0");
+  std::unique_lock<std::timed_mutex> lock(mutex_, std::defer_lock);
+  while (!lock.try_lock_for(std::chrono::milliseconds(50))) {  // another job's batch holds the farm
+    if (stop && stop->load()) throw Cancelled();
+  }
+  if (stopped_) throw std::runtime_error("the MPI task farm has been stopped");
   std::vector<EvalOutcome> out(tasks.size());
   for (auto& [w, b] : busy_) b.task = kStale;  // from a cancelled run: their answers are dropped
   std::deque<size_t> queue;
   for (size_t k = 0; k < tasks.size(); ++k) queue.push_back(k);
   size_t remaining = tasks.size();
-  auto last_ping = Clock::now();
   while (remaining > 0) {
-    if (settings_.stop && settings_.stop->load()) throw Cancelled();
+    if (stop && stop->load()) throw Cancelled();
     if (alive_.empty()) {  // nobody (left) to ask: rank 0 runs the rest itself, one at a time
       if (lost_ > 0) {
         std::fprintf(stderr, "demcal: no MPI worker left; rank 0 runs the remaining %zu tasks itself\n", queue.size());
@@ -145,10 +214,7 @@ std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const 
       if (busy_.count(w)) continue;
       const size_t k = queue.front();
       queue.pop_front();
-      const std::uint64_t id = next_id_++;
-      const json t = {{"request", tasks[k].request}, {"key", tasks[k].key}, {"want_files", tasks[k].want_files}};
-      send(w, kTask, std::to_string(id) + "\n" + t.dump());
-      busy_[w] = {id, k, Clock::now()};
+      send_task(w, k, tasks[k], job);
     }
     bool heard = false;
     int flag = 0;
@@ -166,7 +232,7 @@ std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const 
         std::istringstream in(body);
         dem::Progress p;
         in >> p.t >> p.t_max >> p.phase >> p.steps >> p.wall_s;
-        calls.on_step(p);
+        if (in && p.t_max > 0) calls.on_step(p);  // not the task's arrival (all zero): a run's clock
         continue;
       }
       if (st.MPI_TAG != kResult) continue;
@@ -198,12 +264,7 @@ std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const 
       b = busy_.erase(b);
       lose(w, why);
     }
-    if (seconds(now - last_ping) > settings_.silence_s / 4) {
-      for (int w : alive_) {
-        if (!busy_.count(w)) send(w, kPing, "0\n");
-      }
-      last_ping = now;
-    }
+    ping_idle(now);
     if (!heard) std::this_thread::sleep_for(kPoll);
   }
   reap_sends(false);
@@ -211,7 +272,9 @@ std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const 
 }
 
 void MpiFarm::stop_workers() {
-  if (rank_ != 0 || stopped_) return;
+  if (rank_ != 0) return;
+  std::lock_guard<std::timed_mutex> lock(mutex_);
+  if (stopped_) return;
   stopped_ = true;
   for (int w = 1; w < size_; ++w) send(w, kStop, "0\n");
   drain_sends(2);
@@ -228,9 +291,17 @@ void MpiFarm::drain_sends(double s) {
   reap_sends(true);
 }
 
-int MpiFarm::serve(const TaskRunner& runner) {
+int MpiFarm::serve(const TaskRunner& runner, const JobOpener& open) {
   if (rank_ == 0) throw std::logic_error("MpiFarm::serve is for ranks > 0");
   int answered = 0;
+  std::deque<std::pair<std::uint64_t, TaskRunner>> jobs;  // the last kJobsKept jobs, oldest first
+  auto job_runner = [&](std::uint64_t job_id) -> const TaskRunner* {
+    if (job_id == 0) return &runner;
+    for (const auto& [id, r] : jobs) {
+      if (id == job_id) return &r;
+    }
+    return nullptr;
+  };
   auto heard = Clock::now();
   while (true) {
     int flag = 0;
@@ -257,6 +328,21 @@ int MpiFarm::serve(const TaskRunner& runner) {
       drain_sends(2);
       return answered;
     }
+    if (st.MPI_TAG == kJob) {
+      TaskRunner r;
+      try {
+        if (!open) throw std::runtime_error("this worker serves one job only");
+        r = open(body);
+      } catch (const std::exception& e) {  // every task of the job gets the reason
+        const std::string why = std::string("MPI rank ") + std::to_string(rank_) + ": cannot run the job: " + e.what();
+        r = [why](const EvalTask&, const std::function<void(const dem::Progress&)>&) {
+          return EvalOutcome{false, "", why, 0, {}, false};
+        };
+      }
+      jobs.emplace_back(id, std::move(r));
+      if (jobs.size() > kJobsKept) jobs.pop_front();
+      continue;
+    }
     if (st.MPI_TAG != kTask) continue;
     maybe_die_for_test(rank_);
     const std::string sid = std::to_string(id);
@@ -265,13 +351,20 @@ int MpiFarm::serve(const TaskRunner& runner) {
       std::snprintf(line, sizeof line, "%s %.17g %.17g %d %lld %.17g", sid.c_str(), p.t, p.t_max, p.phase,
                     static_cast<long long>(p.steps), p.wall_s);
       send(0, kBeat, line);
+      int stop = 0;  // rank 0 is leaving: this run's result would go unread
+      MPI_Status s;
+      if (MPI_Iprobe(0, kStop, MPI_COMM_WORLD, &stop, &s) == MPI_SUCCESS && stop) throw Cancelled();
     };
-    beat({});  // the task arrived
     EvalOutcome o;
     try {
+      beat({});  // the task arrived
       const json t = json::parse(body);
       EvalTask task{t.at("request").get<std::string>(), t.at("key").get<std::string>(), t.value("want_files", false)};
-      o = runner(task, beat);
+      const TaskRunner* r = job_runner(t.value("job", std::uint64_t{0}));
+      if (!r) throw std::runtime_error("a task of a job this rank was not sent");
+      o = (*r)(task, beat);
+    } catch (const Cancelled&) {
+      continue;  // the stop is still queued: the loop reads it and leaves
     } catch (const std::exception& e) {
       o.ok = false;
       o.error = std::string("MPI rank ") + std::to_string(rank_) + ": " + e.what();

@@ -185,20 +185,26 @@ json execute_job(const PreparedJob& job, const std::string& out_dir, const JobOp
   return run_calibration_job(job, out_dir, options, hooks);
 }
 
-int serve_evaluations(const PreparedJob& job, calib::MpiFarm& farm) {
+calib::TaskRunner evaluation_runner(std::shared_ptr<const PreparedJob> job) {
   const calib::DemSettings* dem = nullptr;
-  if (job.kind == "calibrate" && job.calibrate.simulator == "dem") dem = &job.calibrate.dem;
-  if (job.kind == "diagnose") dem = &job.diagnose.dem;
-  if (job.kind == "study") dem = &job.study.dem;
+  if (job->kind == "calibrate" && job->calibrate.simulator == "dem") dem = &job->calibrate.dem;
+  if (job->kind == "diagnose") dem = &job->diagnose.dem;
+  if (job->kind == "study") dem = &job->study.dem;
   if (!dem) {
-    return farm.serve([](const calib::EvalTask&, const std::function<void(const dem::Progress&)>&) {
+    return [](const calib::EvalTask&, const std::function<void(const dem::Progress&)>&) {
       return calib::EvalOutcome{false, "", "this job has no DEM evaluations", 0, {}, false};
-    });
+    };
   }
-  const calib::DemSimulator sim(job.data, *dem, nullptr);  // no cache, no files: rank 0 keeps those
-  return farm.serve([&](const calib::EvalTask& t, const std::function<void(const dem::Progress&)>& step) {
-    return sim.run_task(t, step);
-  });
+  // No cache, no files: rank 0 keeps those. The simulator refers to the job's data set, so the
+  // runner holds the job.
+  auto sim = std::make_shared<const calib::DemSimulator>(job->data, *dem, nullptr);
+  return [job, sim](const calib::EvalTask& t, const std::function<void(const dem::Progress&)>& step) {
+    return sim->run_task(t, step);
+  };
+}
+
+int serve_evaluations(const PreparedJob& job, calib::MpiFarm& farm) {
+  return farm.serve(evaluation_runner(std::make_shared<const PreparedJob>(job)));
 }
 
 std::string result_file_name(const std::string& kind) {

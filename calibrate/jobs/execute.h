@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "calibrate/cache/eval_cache.h"
@@ -70,6 +71,9 @@ nlohmann::json execute_job(const PreparedJob& job, const std::string& out_dir, c
 /// rank 0 does and answers rank 0's tasks until it says stop; returns the tasks answered. A job
 /// without DEM evaluations (a simulation, a replay calibration) only waits for the stop.
 int serve_evaluations(const PreparedJob& job, calib::MpiFarm& farm);
+/// What a worker rank runs a job's tasks with: the job's DEM simulator's run_task (without
+/// cache or files), or, for a job without DEM evaluations, a runner that says so.
+calib::TaskRunner evaluation_runner(std::shared_ptr<const PreparedJob> job);
 
 /// The main result file of a job kind ("result.json", "calibration.json", "diagnosis.json",
 /// "study.json").
