@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
   serve->add_flag("--token-for-reads", srv.token_for_reads, "Require the token on GET requests too");
   serve->add_option("--allowed-host", srv.allowed_hosts, "Host header value to answer besides the bound address (repeatable)");
   serve->add_option("--cors-origin", srv.cors_origins, "Origin allowed to call the API from a browser (repeatable; default none)");
+  add_executor_options(serve, srv.exec);
   serve->add_option("--max-attempts", srv.max_attempts, "Crashes of the server while a job runs before the job is failed")
       ->check(CLI::Range(1, 1000));
   // Limits (docs/security.md).

@@ -143,6 +143,7 @@ struct ServeOptions {
   int io_timeout_s = 5;                   ///< one read or write on a connection
   service::ServiceLimits limits;
   service::ConnectionLimits connections;
+  ExecutorOptions exec;  ///< mpi: rank 0 serves and runs the jobs, the other ranks simulate (docs/mpi.md)
 };
 int run_serve(const ServeOptions& o);
 

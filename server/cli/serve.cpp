@@ -1,6 +1,10 @@
 // demcal serve: the calibration service — REST API, SQLite job store, runner, status page.
 // SIGTERM / SIGINT stop it gracefully: no new requests, running jobs interrupted and left in
 // the queue, so the next start on the same database resumes them (as after a crash).
+//
+// With --executor mpi (under mpirun, docs/mpi.md) rank 0 is the service and sends every job's
+// DEM evaluations to the other ranks, which only simulate: they ignore SIGTERM / SIGINT and
+// leave when rank 0 stops them, so a SIGTERM to rank 0 or to mpirun ends the launch cleanly.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -9,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -32,7 +37,54 @@ bool is_loopback(const std::string& bind) {
 
 }  // namespace
 
+/// The data roots as a sandbox; prints the reason and returns false when one cannot be read.
+bool make_sandbox(const ServeOptions& o, io::PathSandbox& sandbox) {
+  std::error_code ec;
+  for (const std::string& root : o.data_roots) {
+    const fs::path canonical = fs::canonical(root, ec);
+    if (ec) {
+      std::cerr << "error: --data-root " << root << ": " << ec.message() << "\n";
+      return false;
+    }
+    sandbox.roots.push_back(canonical.string());
+  }
+  sandbox.max_file_bytes = static_cast<std::uintmax_t>(o.max_file_mib * 1024 * 1024);
+  return true;
+}
+
 int run_serve(const ServeOptions& o) {
+  // Signals go to one thread that stops everything; the others never see them. Blocked before
+  // MPI starts its own threads, which inherit the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  // Under MPI the farm is destroyed (its workers told to stop) before the session ends MPI, and
+  // after the runner and the HTTP server (declared later, destroyed first).
+  std::optional<calib::MpiSession> session;
+  std::optional<calib::MpiFarm> farm;
+  if (o.exec.executor == "mpi") {
+    try {
+      session.emplace();
+    } catch (const std::exception& e) {
+      std::cerr << "error: --executor mpi: " << e.what() << "\n";
+      return 1;
+    }
+    farm.emplace(*session, calib::MpiFarmSettings{o.exec.mpi_silence_s, nullptr});
+    if (farm->rank() > 0) {  // a worker: the jobs' tasks, until rank 0 says stop
+      io::PathSandbox sandbox;
+      if (!make_sandbox(o, sandbox)) return 2;
+      farm->serve(
+          [](const calib::EvalTask&, const std::function<void(const dem::Progress&)>&) {
+            return calib::EvalOutcome{false, "", "a service task without its job", 0, {}, false};
+          },
+          [&](const std::string& text) { return service::open_farm_job(text, &sandbox); });
+      return 0;
+    }
+  }
+
   std::string token = o.token;
   if (token.empty()) {
     if (const char* t = std::getenv("DEMCAL_TOKEN")) token = t;
@@ -61,13 +113,6 @@ int run_serve(const ServeOptions& o) {
     web_root.clear();
   }
 
-  // Signals go to one thread that stops everything; the others never see them.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-
   // One server per database: a second one is refused here, not by a locked database later.
   // The lock goes with the process (kill -9 included).
   const std::string lock_path = db_path.string() + ".lock";
@@ -84,15 +129,7 @@ int run_serve(const ServeOptions& o) {
   }
 
   io::PathSandbox sandbox;
-  for (const std::string& root : o.data_roots) {
-    const fs::path canonical = fs::canonical(root, ec);
-    if (ec) {
-      std::cerr << "error: --data-root " << root << ": " << ec.message() << "\n";
-      return 2;
-    }
-    sandbox.roots.push_back(canonical.string());
-  }
-  sandbox.max_file_bytes = static_cast<std::uintmax_t>(o.max_file_mib * 1024 * 1024);
+  if (!make_sandbox(o, sandbox)) return 2;
 
   std::unique_ptr<service::JobStore> store;
   std::unique_ptr<calib::EvalCache> cache;
@@ -119,6 +156,7 @@ int run_serve(const ServeOptions& o) {
   ro.base_dir = fs::current_path().string();
   ro.sim_workers = o.sim_workers;
   ro.sandbox = &sandbox;
+  ro.farm = farm ? &*farm : nullptr;
   service::Runner runner(*store, *cache, ro);
 
   service::GuardedServer server(o.connections);
@@ -150,6 +188,17 @@ int run_serve(const ServeOptions& o) {
     return 1;
   }
   runner.start();
+  if (farm) {
+    spdlog::info("MPI task farm: {} ranks, rank 0 serves and runs the jobs, {} simulate", session->size(),
+                 session->size() - 1);
+  }
+  std::atomic<bool> keeper_stop{false};
+  std::thread keeper([&] {  // the farm's idle workers pinged while no job runs a batch
+    while (farm && !keeper_stop) {
+      farm->keep_alive();
+      for (int k = 0; k < 10 && !keeper_stop; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
   spdlog::info("demcal serving http://{}:{}/ (database {}, jobs in {}, {} job worker(s){})", o.bind, o.port,
                db_path.string(), jobs_dir, o.workers,
                resumed > 0 ? ", resuming " + std::to_string(resumed) + " interrupted job(s)" : "");
@@ -165,6 +214,9 @@ int run_serve(const ServeOptions& o) {
     pthread_kill(stopper.native_handle(), SIGTERM);
   }
   stopper.join();
+  keeper_stop = true;
+  keeper.join();
+  if (farm) farm->stop_workers();
   spdlog::info("stopped");
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -37,6 +38,21 @@ json evaluation_json(const calib::EvalRequest& r, const calib::Observation& o, c
 }
 
 }  // namespace
+
+std::string farm_job_text(const json& document, const std::string& base_dir) {
+  return json{{"document", document}, {"base_dir", base_dir}}.dump();
+}
+
+calib::TaskRunner open_farm_job(const std::string& text, const io::PathSandbox* sandbox) {
+  const json j = json::parse(text);
+  const io::SandboxScope scope(sandbox);
+  try {
+    return jobs::evaluation_runner(
+        std::make_shared<const jobs::PreparedJob>(jobs::prepare_job(j.at("document"), j.at("base_dir").get<std::string>())));
+  } catch (const InputError& e) {
+    throw std::runtime_error(e.field + ": " + e.rule);
+  }
+}
 
 Runner::Runner(JobStore& store, calib::EvalCache& cache, RunnerOptions options)
     : store_(store), cache_(cache), options_(std::move(options)) {}
@@ -184,6 +200,11 @@ void Runner::run(JobRecord rec) {
     jobs::JobOptions opt;
     opt.workers = options_.sim_workers;
     opt.cache = &cache_;
+    std::optional<calib::MpiFarmJob> farm;
+    if (options_.farm) {
+      farm.emplace(*options_.farm, farm_job_text(rec.document, options_.base_dir), &active->stop);
+      opt.executor = &*farm;
+    }
     jobs::execute_job(job, rec.out_dir, opt, hooks);
   } catch (const Cancelled&) {
     std::lock_guard<std::mutex> lock(failure_mutex);

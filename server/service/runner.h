@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "calibrate/cache/eval_cache.h"
+#include "calibrate/exec/mpi_farm.h"
 #include "calibrate/io/sandbox.h"
 #include "server/service/job_store.h"
 
@@ -31,7 +32,16 @@ struct RunnerOptions {
   std::string base_dir = ".";   ///< relative paths in job documents are taken from here
   int sim_workers = 0;          ///< simulations at once inside a calibration (0 = the job's dem.workers)
   const io::PathSandbox* sandbox = nullptr;  ///< where job documents may name files (nullptr = anywhere)
+  /// The MPI task farm the jobs' DEM evaluations go to (`demcal serve --executor mpi`, rank 0;
+  /// not owned; null: each job's local pool). The jobs share it, one batch at a time.
+  calib::MpiFarm* farm = nullptr;
 };
+
+/// What an MPI worker rank of the service gets for a job (MpiFarm::serve's `open`): the job's
+/// document and the folder its relative paths are taken from.
+std::string farm_job_text(const nlohmann::json& document, const std::string& base_dir);
+/// The worker's runner of such a text: the job prepared as rank 0 prepared it (under `sandbox`).
+calib::TaskRunner open_farm_job(const std::string& text, const io::PathSandbox* sandbox);
 
 class Runner {
  public:
