@@ -118,6 +118,13 @@ foreach(cls BitIdentical DeadWorker)
                        ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;MPIRUN=${MPIEXEC_EXECUTABLE};OMP_WAIT_POLICY=PASSIVE")
 endforeach()
 
+# The service under mpirun -np 3: two jobs at once on one farm, bit for bit against a local
+# server, their events, and a SIGTERM to rank 0 that ends the launch cleanly (tests/mpi).
+add_test(NAME mpi.ServiceUnderMpirun COMMAND ${Python3_EXECUTABLE} -m unittest -v test_mpi_service
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/mpi)
+set_tests_properties(mpi.ServiceUnderMpirun PROPERTIES LABELS mpi TIMEOUT 300
+                     ENVIRONMENT "DEMCAL_BIN=$<TARGET_FILE:demcal>;MPIRUN=${MPIEXEC_EXECUTABLE};OMP_WAIT_POLICY=PASSIVE")
+
 # The fuzz smoke run: 20 s per libFuzzer target (tests/fuzz, built with clang by scripts/fuzz).
 add_test(NAME fuzz.smoke COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --smoke WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(fuzz.smoke PROPERTIES LABELS fuzz TIMEOUT 600 ENVIRONMENT "DEMCAL_BUILD_DIR=${PROJECT_BINARY_DIR}")
