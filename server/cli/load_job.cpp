@@ -112,6 +112,9 @@ int run_job_file(const std::string& path, const std::vector<std::string>& sets, 
   } catch (const std::exception& e) {
     std::cerr << "error: " << kind << " failed: " << e.what() << "\n";
     return 1;
+  } catch (...) {  // caught here, so that the farm's destructor still releases the workers
+    std::cerr << "error: " << kind << " failed with an unknown error\n";
+    return 1;
   }
   return 0;
 }
