@@ -2,7 +2,8 @@
 
 `demcal serve --executor mpi` is started under `mpirun -np 3` (rank 0: the HTTP server and the
 jobs; ranks 1 and 2: the farm's workers) with two job threads, and two small DEM calibrations
-(the service tests' tiny calibration, three sweep points; the second with another packing seed)
+(the service tests' tiny calibration with three sweep points; the second with two points and
+another packing seed)
 are submitted over HTTP at once, so that they share the farm. Each must succeed with the same
 result document, the same evaluations and the same final progress as on a local server, bit
 for bit (the parsed numbers compared exactly; only the wall-clock fields may differ); the
@@ -56,7 +57,8 @@ def jobs():
     a = harness.small_calibration()
     a["solver"]["sweep"] = [0.02, 0.1, 0.18]
     b = copy.deepcopy(a)
-    b["name"] += ", seed 2"
+    b["name"] += ", two points, seed 2"
+    b["solver"]["sweep"] = [0.05, 0.15]
     b["dem"]["seed"] = 2
     return [a, b]
 
