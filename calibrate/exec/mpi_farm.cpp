@@ -30,6 +30,16 @@ namespace {
 
 enum Tag : int { kTask = 1, kStop = 2, kPing = 3, kBeat = 4, kResult = 5, kJob = 6 };
 constexpr auto kPoll = std::chrono::microseconds(100);  // sleep between polls when nothing came
+constexpr auto kIdlePoll = std::chrono::milliseconds(2);  // ... and after kIdleAfter of nothing
+constexpr auto kIdleAfter = std::chrono::milliseconds(20);
+
+/// The sleep before the next poll: short while messages come (a batch's tasks and answers
+/// follow each other), longer once nothing has come for a while (a worker between jobs, rank
+/// 0 waiting for piles of seconds), so that an idle rank does not spin (100 µs polling takes
+/// about 13 % of a core).
+std::chrono::microseconds poll_sleep(std::chrono::steady_clock::time_point last_message) {
+  return std::chrono::steady_clock::now() - last_message > kIdleAfter ? kIdlePoll : kPoll;
+}
 
 double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -197,6 +207,7 @@ std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const 
   std::deque<size_t> queue;
   for (size_t k = 0; k < tasks.size(); ++k) queue.push_back(k);
   size_t remaining = tasks.size();
+  auto last_message = Clock::now();
   while (remaining > 0) {
     if (stop && stop->load()) throw Cancelled();
     if (alive_.empty()) {  // nobody (left) to ask: rank 0 runs the rest itself, one at a time
@@ -265,7 +276,8 @@ std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const 
       lose(w, why);
     }
     ping_idle(now);
-    if (!heard) std::this_thread::sleep_for(kPoll);
+    if (heard) last_message = Clock::now();
+    else std::this_thread::sleep_for(poll_sleep(last_message));
   }
   reap_sends(false);
   return out;
@@ -318,7 +330,7 @@ int MpiFarm::serve(const TaskRunner& runner, const JobOpener& open) {
         drain_sends(0);
         return answered;
       }
-      std::this_thread::sleep_for(kPoll);
+      std::this_thread::sleep_for(poll_sleep(heard));
       continue;
     }
     heard = Clock::now();
