@@ -4,3 +4,6 @@ add_library(dem STATIC ${DEM_SOURCES})
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 demcal_warnings(dem)
+# sqrt without errno: one instruction the optimiser may share between the contact kernels
+# (sqrt(R* δ) in Hertz and Mindlin); the results are the same correctly rounded values.
+target_compile_options(dem PRIVATE -fno-math-errno)

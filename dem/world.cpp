@@ -172,6 +172,11 @@ void World::finalize() {
           def_.interactions.get_pair(a, b));
     }
   }
+  const int epsd = model_index(Kind::kRolling, "epsd");
+  pair_needs_I_roll_.resize(pair_constants_.size());
+  for (size_t k = 0; k < pair_constants_.size(); ++k) {
+    pair_needs_I_roll_[k] = pair_constants_[k][Kind::kRolling].model == epsd;
+  }
   const int nw = n_walls();
   wall_constants_.resize(static_cast<size_t>(ns) * nw);
   for (int a = 0; a < ns; ++a) {
@@ -425,7 +430,7 @@ void World::pair_forces() {
     const int bi = sub_body_[i], bj = sub_body_[j];
     const double dist = std::sqrt(dist2);
     ContactGeometry g;
-    g.n = d / dist;
+    g.n = d * (1.0 / dist);  // one division, not three
     g.delta = reach - dist;
     g.R_star = r_i * r_j / reach;
     g.r_i = r_i;
@@ -438,8 +443,9 @@ void World::pair_forces() {
     g.w_j = &w_[bj];
     switch (lever) {
       case LeverArm::kCentreOfMass:
-        g.lever_i = arm_i.norm();
-        g.lever_j = arm_j.norm();
+        // A sphere's arm is −(r − δ/2) n̂: its length without the square root.
+        g.lever_i = single_sphere_[bi] ? r_i - 0.5 * g.delta : arm_i.norm();
+        g.lever_j = single_sphere_[bj] ? r_j - 0.5 * g.delta : arm_j.norm();
         break;
       case LeverArm::kSubSphereRadius:
         g.lever_i = r_i;
@@ -451,9 +457,13 @@ void World::pair_forces() {
     }
     g.inv_I_i = inv_I_min_[bi];
     g.inv_I_j = inv_I_min_[bj];
-    g.I_roll = 1.0 / (1.0 / (I_mean_[bi] + m_[bi] * g.lever_i * g.lever_i) +
-                      1.0 / (I_mean_[bj] + m_[bj] * g.lever_j * g.lever_j));
-    const ContactConstants& cc = pair_constants_[species_[bi] * ns + species_[bj]];
+    const int ci = species_[bi] * ns + species_[bj];
+    if (pair_needs_I_roll_[ci]) {  // only the rolling rows that use it (epsd): three divisions
+      const double a = I_mean_[bi] + m_[bi] * g.lever_i * g.lever_i;
+      const double b = I_mean_[bj] + m_[bj] * g.lever_j * g.lever_j;
+      g.I_roll = a * b / (a + b);
+    }
+    const ContactConstants& cc = pair_constants_[ci];
     const ContactResult r = compute_contact(cc, g, pair_hist_[p], dt);
     const Vec3 torque_i = arm_i.cross(r.force) + r.torque_roll_i;
     const Vec3 torque_j = arm_j.cross(-r.force) + r.torque_roll_j;
@@ -505,7 +515,8 @@ void World::wall_forces() {
       g.v_rel = v_[b] + w_[b].cross(arm) - walls_[k].velocity;
       g.w_i = &w_[b];
       g.w_j = &kWallOmega;
-      g.lever_i = lever_com ? arm.norm() : r;  // R* = r against a wall
+      // R* = r against a wall; a sphere's arm is −(r − δ/2) n̂.
+      g.lever_i = !lever_com ? r : single_sphere_[b] ? r - 0.5 * g.delta : arm.norm();
       g.lever_j = 0.0;
       g.inv_I_i = inv_I_min_[b];
       g.inv_I_j = 0.0;

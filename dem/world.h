@@ -180,6 +180,7 @@ class World {
 
   WorldDef def_;
   std::vector<ContactConstants> pair_constants_;  // n_species²
+  std::vector<char> pair_needs_I_roll_;            // n_species²: its rolling row uses ContactGeometry::I_roll
   std::vector<ContactConstants> wall_constants_;  // n_species × n_walls (wall's material)
   std::vector<Wall> walls_;
 

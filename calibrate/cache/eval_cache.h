@@ -18,7 +18,7 @@
 namespace demcal::calib {
 
 /// Bump when a change to the DEM core changes results, so old cache entries are not reused.
-constexpr int kPhysicsRevision = 4;
+constexpr int kPhysicsRevision = 5;
 
 struct CachedEvaluation {
   std::string result_json;  ///< result.json of the run

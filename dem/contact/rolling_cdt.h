@@ -33,7 +33,7 @@ DEMCAL_KERNEL RollingTorques rolling_cdt(double mu_r, double F_n_elastic, const 
   const double rate = dt * (g.lever_i * g.inv_I_i + g.lever_j * g.inv_I_j);  // Δ|ω_rel| per unit M/r
   double M = mu_r * F_n_elastic;  // torque per unit lever arm (unit: N)
   if (rate > 0.0) M = std::min(M, w_mag / rate);
-  const Vec3 w_hat = w_roll / w_mag;
+  const Vec3 w_hat = w_roll * (1.0 / w_mag);
   return {-M * g.lever_i * w_hat, M * g.lever_j * w_hat};
 }
 

@@ -39,7 +39,7 @@ DEMCAL_KERNEL Vec3 tangential_mindlin(double G_star, double beta, double mu_s, d
   if (F_mag > F_max) {
     F_t *= F_max / F_mag;
     if (S_t > 0.0) {
-      delta_t = -(F_t - F_damp) / S_t;
+      delta_t = (F_damp - F_t) * (1.0 / S_t);
     } else {
       delta_t.setZero();
     }
