@@ -18,9 +18,10 @@ import subprocess
 import tempfile
 import unittest
 
+from mpi_common import mpirun_prefix, without
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = os.environ.get("DEMCAL_BIN", str(ROOT / "build" / "demcal"))
-MPIRUN = os.environ.get("MPIRUN", "mpirun")
 JOB = str(ROOT / "examples" / "calibrate" / "paper-unified-quick.json")
 TINY = ["--quiet", "--set", "dem.count_scale=0.04", "--set", "dem.max_s=4", "--set", "dem.workers=1",
         "--set", "replicates=2", "--set", "solver.sweep=[0.02,0.1,0.18]"]
@@ -28,8 +29,7 @@ TIMING = {"wall_s", "sub_sphere_steps_per_s"}  # wall-clock: differ between any 
 
 
 def mpirun(n, *extra):
-    root = ["--allow-run-as-root"] if os.geteuid() == 0 else []
-    return [MPIRUN, *root, "--oversubscribe", "--mca", "btl", "self,vader,tcp", *extra, "-np", str(n), BIN]
+    return [*mpirun_prefix(n, *extra), BIN]
 
 
 def calibrate(out, cache, prefix=(), args=(), env=None, timeout=300):
@@ -39,11 +39,7 @@ def calibrate(out, cache, prefix=(), args=(), env=None, timeout=300):
 
 
 def without_timing(doc):
-    if isinstance(doc, dict):
-        return {k: without_timing(v) for k, v in doc.items() if k not in TIMING}
-    if isinstance(doc, list):
-        return [without_timing(v) for v in doc]
-    return doc
+    return without(doc, TIMING)
 
 
 def runs_of(out):

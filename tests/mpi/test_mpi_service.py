@@ -27,18 +27,14 @@ import unittest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "api"))
 import service_harness as harness  # noqa: E402
+from mpi_common import mpirun_prefix, without  # noqa: E402
 
-MPIRUN = os.environ.get("MPIRUN", "mpirun")
 TIMING = {"wall_s", "sub_sphere_steps_per_s", "started_at", "finished_at", "created_at"}
 TERMINAL = ("succeeded", "failed", "cancelled")
 
 
 def without_timing(doc):
-    if isinstance(doc, dict):
-        return {k: without_timing(v) for k, v in doc.items() if k not in TIMING}
-    if isinstance(doc, list):
-        return [without_timing(v) for v in doc]
-    return doc
+    return without(doc, TIMING)
 
 
 def by_request(evals):
@@ -71,9 +67,7 @@ class MpiServer(harness.Server):
         self.ranks = ranks
 
     def start(self):
-        root = ["--allow-run-as-root"] if os.geteuid() == 0 else []
-        cmd = [MPIRUN, *root, "--oversubscribe", "--mca", "btl", "self,vader,tcp", "-np", str(self.ranks),
-               harness.BIN, "serve", "--port", str(self.port), "--db", self.db,
+        cmd = [*mpirun_prefix(self.ranks), harness.BIN, "serve", "--port", str(self.port), "--db", self.db,
                "--jobs-dir", os.path.join(self.workdir, "jobs"), *self.extra]
         with open(self.log, "a") as logf:
             self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=logf, stderr=subprocess.STDOUT)
