@@ -183,7 +183,7 @@ int run_serve(const ServeOptions& o) {
       spdlog::info("{} {} -> {}", req.method, req.path, res.status);
     }
   });
-  if (!server.bind_to_port(o.bind.c_str(), o.port)) {
+  if (!server.bind_with_backlog(o.bind, o.port, 1024)) {
     std::cerr << "error: cannot listen on " << o.bind << ":" << o.port << "\n";
     return 1;
   }

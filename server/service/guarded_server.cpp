@@ -40,9 +40,12 @@ class DeadlineStream : public httplib::Stream {
     budget_ = budget;
     deadline_ = Clock::now() + std::chrono::seconds(timeout_s);
   }
+  /// A read of this request stopped at its deadline (the client was too slow): the answer is
+  /// its last on the connection, which is not kept alive for another request.
+  bool timed_out() const { return timed_out_; }
   bool buffered() const { return off_ < len_; }
 
-  bool is_readable() const override { return buffered() || wait(POLLIN, read_timeout_ms()) > 0; }
+  bool is_readable() const override { return buffered() || wait_to_read(); }
   bool is_writable() const override { return wait(POLLOUT, static_cast<int>(write_s_ * 1000)) > 0; }
 
   ssize_t read(char* ptr, size_t size) override {
@@ -53,7 +56,7 @@ class DeadlineStream : public httplib::Stream {
       return static_cast<ssize_t>(n);
     }
     if (budget_ == 0) return -1;
-    if (wait(POLLIN, read_timeout_ms()) <= 0) return -1;
+    if (!wait_to_read()) return -1;
     off_ = len_ = 0;
     if (size >= buf_.size()) {
       const ssize_t n = ::recv(sock_, ptr, std::min(size, budget_), 0);
@@ -96,6 +99,15 @@ class DeadlineStream : public httplib::Stream {
     if (left <= 0) return 0;
     return static_cast<int>(std::min<long long>(left, read_s_ * 1000));
   }
+  /// Data to read before the deadline; a wait that ends at the deadline marks the request.
+  bool wait_to_read() const {
+    const int ms = read_timeout_ms();
+    if (wait(POLLIN, ms) > 0) return true;
+    // A wait for what was left of the request's time (not the plain read timeout): the
+    // deadline. (poll's whole milliseconds may end it a fraction before the deadline itself.)
+    if (ms < read_s_ * 1000) timed_out_ = true;
+    return false;
+  }
   int wait(short events, int timeout_ms) const {
     if (timeout_ms <= 0 && events == POLLIN) return 0;
     pollfd p{sock_, events, 0};
@@ -113,6 +125,7 @@ class DeadlineStream : public httplib::Stream {
   size_t budget_ = 0;
   std::vector<char> buf_ = std::vector<char>(4096);
   size_t off_ = 0, len_ = 0;
+  mutable bool timed_out_ = false;
 };
 
 struct Current {
@@ -146,6 +159,11 @@ void GuardedServer::allow_body(std::size_t body_bytes) {
 }
 
 void GuardedServer::close_after_response() { t_current.close = true; }
+
+bool GuardedServer::bind_with_backlog(const std::string& host, int port, int backlog) {
+  if (!bind_to_port(host.c_str(), port)) return false;
+  return ::listen(svr_sock_, backlog) == 0;
+}
 
 int GuardedServer::open_connections() {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -197,7 +215,7 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
       } catch (...) {
         ret = false;
       }
-      if (!ret || closed || t_current.close) break;
+      if (!ret || closed || t_current.close || strm.timed_out()) break;
       --count;
     }
     if (t_current.close) {

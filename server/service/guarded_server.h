@@ -33,6 +33,11 @@ class GuardedServer : public httplib::Server {
 
   int open_connections();
 
+  /// bind_to_port, then a listen queue of `backlog` connections: cpp-httplib's own is 5, and a
+  /// burst beyond it is completed by the kernel's SYN-ACK retries seconds late (past the header
+  /// deadline that should have cut a slow client). Linux takes a second listen() as a resize.
+  bool bind_with_backlog(const std::string& host, int port, int backlog);
+
  private:
   bool process_and_close_socket(socket_t sock) override;
   ConnectionLimits limits_;
