@@ -234,7 +234,11 @@ void World::half_kick() {
   for (int b = 0; b < nb; ++b) {
     v_[b] += (h * inv_m_[b]) * f_[b];
     L_[b] += h * tau_[b];
-    update_omega(b);
+    if (single_sphere_[b]) {
+      w_[b] = L_[b] * inv_I_[b].x();  // update_omega's sphere case, without the call
+    } else {
+      update_omega(b);
+    }
   }
 }
 
