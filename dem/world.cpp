@@ -89,16 +89,18 @@ void World::set_omega(int id, const Vec3& w) {
   w_[b] = w;
 }
 
-void World::update_omega(int b) {
-  if (single_sphere_[b]) {
-    w_[b] = L_[b] * inv_I_[b].x();
-    return;
-  }
+void World::update_omega_rigid(int b) {
   const Eigen::Matrix3d R = q_[b].toRotationMatrix();
   w_[b] = R * inv_I_[b].cwiseProduct(R.transpose() * L_[b]);
 }
 
 namespace {
+
+/// The rolling lever arm to the centre of mass: |arm|, or for a sphere (arm −(r − δ/2) n̂)
+/// r − δ/2 without the square root.
+double lever_to_centre(bool sphere, double r, double delta, const Vec3& arm) {
+  return sphere ? r - 0.5 * delta : arm.norm();
+}
 
 /// exp(t ω) q: rotation by angle |ω| t about ω̂, then q. For the small angles of a DEM step
 /// the half-angle sine and cosine come from their Taylor series (error < 1e-17 below 1e-2 rad).
@@ -172,10 +174,10 @@ void World::finalize() {
           def_.interactions.get_pair(a, b));
     }
   }
-  const int epsd = model_index(Kind::kRolling, "epsd");
   pair_needs_I_roll_.resize(pair_constants_.size());
   for (size_t k = 0; k < pair_constants_.size(); ++k) {
-    pair_needs_I_roll_[k] = pair_constants_[k][Kind::kRolling].model == epsd;
+    const int row = pair_constants_[k][Kind::kRolling].model;
+    pair_needs_I_roll_[k] = row >= 0 && rows(Kind::kRolling)[row]->uses_rolling_inertia;
   }
   const int nw = n_walls();
   wall_constants_.resize(static_cast<size_t>(ns) * nw);
@@ -234,11 +236,7 @@ void World::half_kick() {
   for (int b = 0; b < nb; ++b) {
     v_[b] += (h * inv_m_[b]) * f_[b];
     L_[b] += h * tau_[b];
-    if (single_sphere_[b]) {
-      w_[b] = L_[b] * inv_I_[b].x();  // update_omega's sphere case, without the call
-    } else {
-      update_omega(b);
-    }
+    update_omega(b);
   }
 }
 
@@ -447,9 +445,8 @@ void World::pair_forces() {
     g.w_j = &w_[bj];
     switch (lever) {
       case LeverArm::kCentreOfMass:
-        // A sphere's arm is −(r − δ/2) n̂: its length without the square root.
-        g.lever_i = single_sphere_[bi] ? r_i - 0.5 * g.delta : arm_i.norm();
-        g.lever_j = single_sphere_[bj] ? r_j - 0.5 * g.delta : arm_j.norm();
+        g.lever_i = lever_to_centre(single_sphere_[bi], r_i, g.delta, arm_i);
+        g.lever_j = lever_to_centre(single_sphere_[bj], r_j, g.delta, arm_j);
         break;
       case LeverArm::kSubSphereRadius:
         g.lever_i = r_i;
@@ -473,10 +470,7 @@ void World::pair_forces() {
     const Vec3 torque_j = arm_j.cross(-r.force) + r.torque_roll_j;
     pair_touch_[p] = 1;
     if (direct) {
-      f_[bi] += r.force;
-      f_[bj] -= r.force;
-      tau_[bi] += torque_i;
-      tau_[bj] += torque_j;
+      add_pair_result(bi, bj, {r.force, torque_i, torque_j});
     } else {
       pair_result_[p] = {r.force, torque_i, torque_j};
     }
@@ -519,8 +513,7 @@ void World::wall_forces() {
       g.v_rel = v_[b] + w_[b].cross(arm) - walls_[k].velocity;
       g.w_i = &w_[b];
       g.w_j = &kWallOmega;
-      // R* = r against a wall; a sphere's arm is −(r − δ/2) n̂.
-      g.lever_i = !lever_com ? r : single_sphere_[b] ? r - 0.5 * g.delta : arm.norm();
+      g.lever_i = lever_com ? lever_to_centre(single_sphere_[b], r, g.delta, arm) : r;  // R* = r against a wall
       g.lever_j = 0.0;
       g.inv_I_i = inv_I_min_[b];
       g.inv_I_j = 0.0;
@@ -535,7 +528,11 @@ void World::wall_forces() {
     wall_torque_[s] = T_sum;
     wall_touch_[s] = touch;
   }
-  if (def_.threads > 1) return;  // sum_forces adds them after the pairs
+  if (def_.threads <= 1) add_wall_results();  // else sum_forces adds them after the pairs
+}
+
+void World::add_wall_results() {
+  const int n = n_subs();
   for (int s = 0; s < n; ++s) {
     if (!wall_touch_[s]) continue;
     f_[sub_body_[s]] += wall_force_[s];
@@ -557,20 +554,9 @@ void World::sum_forces() {
   if (def_.threads <= 1) return;
   const int np = static_cast<int>(pair_ij_.size());
   for (int p = 0; p < np; ++p) {
-    if (!pair_touch_[p]) continue;
-    const PairResult& pr = pair_result_[p];
-    const int bi = sub_body_[pair_ij_[p].first], bj = sub_body_[pair_ij_[p].second];
-    f_[bi] += pr.force;
-    f_[bj] -= pr.force;
-    tau_[bi] += pr.torque_i;
-    tau_[bj] += pr.torque_j;
+    if (pair_touch_[p]) add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
   }
-  const int n = n_subs();
-  for (int s = 0; s < n; ++s) {
-    if (!wall_touch_[s]) continue;
-    f_[sub_body_[s]] += wall_force_[s];
-    tau_[sub_body_[s]] += wall_torque_[s];
-  }
+  add_wall_results();
 }
 
 void World::step() {

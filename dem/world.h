@@ -174,13 +174,27 @@ class World {
   void sum_forces();
   void add_gravity();
   void half_kick();
-  void update_omega(int b);
+  void update_omega(int b) {  // ω = R I⁻¹ Rᵀ L; a sphere's I is isotropic
+    if (single_sphere_[b]) {
+      w_[b] = L_[b] * inv_I_[b].x();
+    } else {
+      update_omega_rigid(b);
+    }
+  }
+  void update_omega_rigid(int b);
+  void add_pair_result(int bi, int bj, const PairResult& r) {  // onto the two bodies, in this order
+    f_[bi] += r.force;
+    f_[bj] -= r.force;
+    tau_[bi] += r.torque_i;
+    tau_[bj] += r.torque_j;
+  }
+  void add_wall_results();  // every sub-sphere's wall force and torque onto its body, in sub-sphere order
   void rotate_body(int b);
   void compute_time_step();
 
   WorldDef def_;
   std::vector<ContactConstants> pair_constants_;  // n_species²
-  std::vector<char> pair_needs_I_roll_;            // n_species²: its rolling row uses ContactGeometry::I_roll
+  std::vector<char> pair_needs_I_roll_;            // n_species²: its rolling row's uses_rolling_inertia
   std::vector<ContactConstants> wall_constants_;  // n_species × n_walls (wall's material)
   std::vector<Wall> walls_;
 

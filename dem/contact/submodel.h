@@ -66,6 +66,8 @@ struct SubModelInfo {
   /// A rolling row with a spring: holds a body still below its critical slope (otherwise a
   /// constant torque can only bound the creep; docs/contact_models.md).
   bool holds_still = false;
+  /// Its kernel reads ContactGeometry::I_roll (the world computes it only for such rows).
+  bool uses_rolling_inertia = false;
 };
 
 /// Parameter values of one kind, by the kind's parameter slots (table.h: kind_params).
