@@ -37,6 +37,12 @@ struct EvalOutcome {
 
 /// Runs one task where it is called; `on_step` gets the running simulation's progress.
 using TaskRunner = std::function<EvalOutcome(const EvalTask&, const std::function<void(const dem::Progress&)>& on_step)>;
+/// A runner that answers every task with a failed outcome saying `why`.
+inline TaskRunner failing_runner(std::string why) {
+  return [why = std::move(why)](const EvalTask&, const std::function<void(const dem::Progress&)>&) {
+    return EvalOutcome{false, "", why, 0, {}, false};
+  };
+}
 
 struct ExecutorCalls {
   TaskRunner run;                                              ///< the simulator's runner

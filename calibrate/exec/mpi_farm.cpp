@@ -152,6 +152,24 @@ void MpiFarm::send_task(int w, size_t k, const EvalTask& task, const FarmJob* jo
   busy_[w] = {id, k, Clock::now()};
 }
 
+void MpiFarm::drop_silent(Clock::time_point now, std::deque<size_t>* queue) {
+  for (auto b = busy_.begin(); b != busy_.end();) {
+    if (seconds(now - b->second.heard) <= settings_.silence_s) {
+      ++b;
+      continue;
+    }
+    const int w = b->first;
+    const size_t k = b->second.task;
+    const bool requeue = queue && k != kStale;
+    char why[160];
+    std::snprintf(why, sizeof why, "sent nothing for %.0f s%s", settings_.silence_s,
+                  requeue ? "; its task goes back to the queue" : "");
+    if (requeue) queue->push_front(k);
+    b = busy_.erase(b);
+    lose(w, why);
+  }
+}
+
 void MpiFarm::ping_idle(Clock::time_point now) {
   if (seconds(now - last_ping_) <= settings_.silence_s / 4) return;
   for (int w : alive_) {
@@ -179,17 +197,7 @@ void MpiFarm::keep_alive() {
     if (st.MPI_TAG == kResult) busy_.erase(b);  // a task of a cancelled run: nobody waits for it
   }
   const auto now = Clock::now();
-  for (auto b = busy_.begin(); b != busy_.end();) {
-    if (seconds(now - b->second.heard) <= settings_.silence_s) {
-      ++b;
-      continue;
-    }
-    const int w = b->first;
-    b = busy_.erase(b);
-    char why[96];
-    std::snprintf(why, sizeof why, "sent nothing for %.0f s", settings_.silence_s);
-    lose(w, why);
-  }
+  drop_silent(now, nullptr);
   ping_idle(now);
   reap_sends(false);
 }
@@ -261,20 +269,7 @@ std::vector<EvalOutcome> MpiFarm::run(const std::vector<EvalTask>& tasks, const 
       if (calls.done) calls.done(k, out[k]);
     }
     const auto now = Clock::now();
-    for (auto b = busy_.begin(); b != busy_.end();) {  // the silent ones
-      if (seconds(now - b->second.heard) <= settings_.silence_s) {
-        ++b;
-        continue;
-      }
-      const int w = b->first;
-      const size_t k = b->second.task;
-      char why[160];
-      std::snprintf(why, sizeof why, "sent nothing for %.0f s%s", settings_.silence_s,
-                    k == kStale ? "" : "; its task goes back to the queue");
-      if (k != kStale) queue.push_front(k);
-      b = busy_.erase(b);
-      lose(w, why);
-    }
+    drop_silent(now, &queue);
     ping_idle(now);
     if (heard) last_message = Clock::now();
     else std::this_thread::sleep_for(poll_sleep(last_message));
@@ -347,9 +342,7 @@ int MpiFarm::serve(const TaskRunner& runner, const JobOpener& open) {
         r = open(body);
       } catch (const std::exception& e) {  // every task of the job gets the reason
         const std::string why = std::string("MPI rank ") + std::to_string(rank_) + ": cannot run the job: " + e.what();
-        r = [why](const EvalTask&, const std::function<void(const dem::Progress&)>&) {
-          return EvalOutcome{false, "", why, 0, {}, false};
-        };
+        r = failing_runner(why);
       }
       jobs.emplace_back(id, std::move(r));
       if (jobs.size() > kJobsKept) jobs.pop_front();

@@ -112,6 +112,9 @@ class MpiFarm : public Executor {
   void drain_sends(double s);
   void lose(int worker, const std::string& why);
   void send_task(int worker, size_t k, const EvalTask& task, const FarmJob* job);
+  /// Busy workers silent for longer than the silence: taken for dead; with `queue`, their
+  /// tasks (not a cancelled run's) go back to its front.
+  void drop_silent(Clock::time_point now, std::deque<size_t>* queue);
   void ping_idle(Clock::time_point now);
   MpiFarmSettings settings_;
   std::timed_mutex mutex_;     ///< held by every rank-0 call that touches MPI

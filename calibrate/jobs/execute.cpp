@@ -190,11 +190,7 @@ calib::TaskRunner evaluation_runner(std::shared_ptr<const PreparedJob> job) {
   if (job->kind == "calibrate" && job->calibrate.simulator == "dem") dem = &job->calibrate.dem;
   if (job->kind == "diagnose") dem = &job->diagnose.dem;
   if (job->kind == "study") dem = &job->study.dem;
-  if (!dem) {
-    return [](const calib::EvalTask&, const std::function<void(const dem::Progress&)>&) {
-      return calib::EvalOutcome{false, "", "this job has no DEM evaluations", 0, {}, false};
-    };
-  }
+  if (!dem) return calib::failing_runner("this job has no DEM evaluations");
   // No cache, no files: rank 0 keeps those. The simulator refers to the job's data set, so the
   // runner holds the job.
   auto sim = std::make_shared<const calib::DemSimulator>(job->data, *dem, nullptr);

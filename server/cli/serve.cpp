@@ -76,11 +76,8 @@ int run_serve(const ServeOptions& o) {
     if (farm->rank() > 0) {  // a worker: the jobs' tasks, until rank 0 says stop
       io::PathSandbox sandbox;
       if (!make_sandbox(o, sandbox)) return 2;
-      farm->serve(
-          [](const calib::EvalTask&, const std::function<void(const dem::Progress&)>&) {
-            return calib::EvalOutcome{false, "", "a service task without its job", 0, {}, false};
-          },
-          [&](const std::string& text) { return service::open_farm_job(text, &sandbox); });
+      farm->serve(calib::failing_runner("a service task without its job"),
+                  [&](const std::string& text) { return service::open_farm_job(text, &sandbox); });
       return 0;
     }
   }
