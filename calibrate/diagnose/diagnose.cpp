@@ -133,8 +133,10 @@ class PointRunner {
   int done_ = 0, planned_ = 0;
 };
 
-/// χ² split, residual rows, p-value and BIC of a prediction with k parameters.
-FitSummary summarize(const EvaluationLedger& ledger, const Eigen::VectorXd& prediction, double mu, double value, int k) {
+/// χ² split, residual rows, p-value and BIC of a prediction with k parameters; `param_var`
+/// (empty: none) is each row's variance from the parameters' uncertainty, added to its σ².
+FitSummary summarize(const EvaluationLedger& ledger, const Eigen::VectorXd& prediction, double mu, double value, int k,
+                     const Eigen::VectorXd& param_var = Eigen::VectorXd()) {
   FitSummary f;
   f.mu = mu;
   f.value = value;
@@ -153,8 +155,9 @@ FitSummary summarize(const EvaluationLedger& ledger, const Eigen::VectorXd& pred
     r.measured_se = keys[i].se;
     r.simulated = prediction[e];
     r.sim_std = sd[e];
-    r.sigma = sig[e];
-    r.z = (y[e] - prediction[e]) / sig[e];
+    r.param_sd = param_var.size() ? std::sqrt(param_var[e]) : 0.0;
+    r.sigma = std::sqrt(sig[e] * sig[e] + r.param_sd * r.param_sd);
+    r.z = (y[e] - prediction[e]) / r.sigma;
     (r.fitted ? f.chi2_fitted : f.chi2_held_out) += r.z * r.z;
     f.rows.push_back(r);
   }
@@ -222,6 +225,26 @@ AffineSurface affine_of(const std::vector<Point>& pts, const Space& sp) {
   return fit_affine(X, Y, reach);
 }
 
+/// The variance a held-out prediction takes from the uncertainty of the parameters the fitted
+/// experiments determine: J_h C J_hᵀ, C the linearised covariance of the free parameters (a
+/// pinned switch has none). Zero for the fitted rows, whose residuals already carry it (it
+/// shrinks them); a held-out row is a prediction, and its error is the measurement's, the
+/// runs' and the parameters' together.
+Eigen::VectorXd held_out_variance(const EvaluationLedger& ledger, const AffineSurface& f, const Space& sp) {
+  Eigen::MatrixXd J = f.J;
+  for (Eigen::Index c = 0; c < J.cols(); ++c) {
+    if (sp.lo[c] == sp.hi[c]) J.col(c).setZero();
+  }
+  const Eigen::MatrixXd cov = least_squares_covariance(J, ledger.weights());
+  Eigen::VectorXd var = Eigen::VectorXd::Zero(J.rows());
+  for (size_t i = 0; i < ledger.keys().size(); ++i) {
+    if (ledger.keys()[i].fitted) continue;
+    const auto k = static_cast<Eigen::Index>(i);
+    var[k] = std::max(0.0, J.row(k).dot(cov * J.row(k).transpose()));
+  }
+  return var;
+}
+
 /// The effects of x's effect part, as PointRunner::eval takes them.
 std::map<std::string, double> effects_at(const Space& sp, const Eigen::VectorXd& x) {
   std::map<std::string, double> out;
@@ -255,6 +278,65 @@ std::vector<Point> effect_points(const std::vector<Point>& pts, const std::strin
     if (p.model == effect) out.push_back(p);
   }
   return out;
+}
+
+/// The free parameters (not pinned: a switch is) in which the points do not vary.
+std::vector<Eigen::Index> unvaried_free(const std::vector<Point>& pts, const Space& sp) {
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index c = 0; c < sp.dims(); ++c) {
+    if (sp.lo[c] == sp.hi[c]) continue;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Point& p : pts) {
+      const double v = x_of(p, sp)[c];
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    if (!(hi - lo > 1e-9 * (sp.hi[c] - sp.lo[c]))) out.push_back(c);
+  }
+  return out;
+}
+
+/// Whether the points span every free parameter: at least one more point than free
+/// parameters, and their differences of full rank in those (each scaled by its range).
+bool spans_free(const std::vector<Point>& pts, const Space& sp) {
+  std::vector<Eigen::Index> free;
+  for (Eigen::Index c = 0; c < sp.dims(); ++c) {
+    if (sp.lo[c] < sp.hi[c]) free.push_back(c);
+  }
+  const auto nf = static_cast<Eigen::Index>(free.size());
+  if (static_cast<Eigen::Index>(pts.size()) < nf + 1) return false;
+  if (nf == 0) return true;
+  const Eigen::VectorXd x0 = x_of(pts.front(), sp);
+  Eigen::MatrixXd D(static_cast<Eigen::Index>(pts.size()) - 1, nf);
+  for (size_t i = 1; i < pts.size(); ++i) {
+    const Eigen::VectorXd x = x_of(pts[i], sp);
+    for (Eigen::Index j = 0; j < nf; ++j) {
+      const Eigen::Index c = free[static_cast<size_t>(j)];
+      D(static_cast<Eigen::Index>(i) - 1, j) = (x[c] - x0[c]) / (sp.hi[c] - sp.lo[c]);
+    }
+  }
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(D);
+  qr.setThreshold(1e-6);
+  return qr.rank() == nf;
+}
+
+/// The surface a model's refinement steps on: the affine fit to the model's own points once
+/// they span its free parameters — the local slopes with the effect on, since an effect and
+/// the coefficients need not add (a cohesive pile answers the rolling friction otherwise than
+/// a dry one) — and before that the fit to every point (the declared points give the
+/// coefficients' slopes). A pinned switch's column is constant over its own points: it goes
+/// into the offset, and its slope is 0.
+AffineSurface model_surface(const std::vector<Point>& pts, const Space& sp, const std::string& model) {
+  const std::vector<Point> own = effect_points(pts, model);
+  if (!spans_free(own, sp)) return affine_of(pts, sp);
+  AffineSurface f = affine_of(own, sp);
+  const Eigen::VectorXd x0 = x_of(own.front(), sp);
+  for (Eigen::Index c = 0; c < sp.dims(); ++c) {
+    if (sp.lo[c] < sp.hi[c]) continue;
+    f.a += f.J.col(c) * x0[c];
+    f.J.col(c).setZero();
+  }
+  return f;
 }
 
 /// The profile interval of the effect's parameter over every point of its model; `reach`: the
@@ -379,7 +461,7 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
   }
   const Point star = best_point(ledger, declared);
   const Eigen::VectorXd c_star = coefficients_of(star, m);
-  out.declared = summarize(ledger, star.mean, star.mu, 0, m);
+  out.declared = summarize(ledger, star.mean, star.mu, 0, m, held_out_variance(ledger, affine_of(declared, decl), decl));
   out.declared.coefficients.assign(c_star.data(), c_star.data() + m);
   const size_t n_all = static_cast<size_t>(out.declared.n_fitted + out.declared.n_held_out);
   out.threshold_z = normal_two_sided(s.significance / static_cast<double>(n_all));
@@ -395,7 +477,7 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
   auto refit = [&](const std::vector<Point>& pts, const Space& sp) {
     const AffineSurface f = affine_of(pts, sp);
     const Eigen::VectorXd x = sp.x0 + bounded_least_squares(f.J, y - f.at(sp.x0), ledger.weights(), sp.x0, sp.lo, sp.hi);
-    FitSummary fs = summarize(ledger, f.at(x), x[0], x[m], sp.dims());
+    FitSummary fs = summarize(ledger, f.at(x), x[0], x[m], sp.dims(), held_out_variance(ledger, f, sp));
     fs.coefficients.assign(x.data(), x.data() + m);
     if (sp.effects.size() > 1) fs.value2 = x[m + 1];
     return fs;
@@ -498,7 +580,20 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
     for (int it = 0; it < s.max_iterations; ++it) {
       last = runner.eval(x.head(m), effects_at(sp, x), "adding " + name + ": iteration " + std::to_string(it + 1));
       pts.push_back(last);
-      f = affine_of(pts, sp);
+      if (it == 0) {
+        // A free parameter the model's points have not moved (the refit kept a coefficient at
+        // its bound, say): one point stepped in it, toward the inside of its bounds, so that
+        // its slope is measured with the effect on.
+        for (const Eigen::Index c : unvaried_free(effect_points(pts, name), sp)) {
+          const double step = c < m ? s.step : sp.effects[static_cast<size_t>(c - m)].step;
+          Eigen::VectorXd xs = x_of(last, sp);
+          xs[c] = xs[c] + step <= sp.hi[c] ? xs[c] + step : std::max(sp.lo[c], xs[c] - step);
+          const std::string what = c < m ? (m == 1 ? "the coefficient" : coefficient_pairs[static_cast<size_t>(c)])
+                                         : sp.effects[static_cast<size_t>(c - m)].name;
+          pts.push_back(runner.eval(xs.head(m), effects_at(sp, xs), "adding " + name + ": sensitivity to " + what));
+        }
+      }
+      f = model_surface(pts, sp, name);
       const Eigen::VectorXd xl = x_of(last, sp);
       const Eigen::VectorXd dx = bounded_least_squares(f.J, y - f.at(xl), ledger.weights(), xl, sp.lo, sp.hi);
       const Eigen::MatrixXd cov = least_squares_covariance(f.J, ledger.weights());
@@ -532,7 +627,8 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
     }
     const Point best_after = best_point(ledger, effect_points(pts, name));
     const Eigen::VectorXd xb = x_of(best_after, sp);
-    FitSummary fs = summarize(ledger, best_after.mean, best_after.mu, xb[m], sp.dims());
+    const AffineSurface fa = model_surface(pts, sp, name);
+    FitSummary fs = summarize(ledger, best_after.mean, best_after.mu, xb[m], sp.dims(), held_out_variance(ledger, fa, sp));
     fs.coefficients.assign(xb.data(), xb.data() + m);
     if (sp.effects.size() > 1) fs.value2 = xb[m + 1];
     // The intervals: the linearised one about the estimate, from the affine fit's covariance
@@ -540,7 +636,6 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
     // one effect on the unified model the wider of that and the profile (which sees a
     // response that saturates or bends).
     const int dof = std::max(1, fs.n_fitted - sp.dims());
-    const AffineSurface fa = affine_of(pts, sp);
     const double inflate = std::sqrt(std::max(1.0, fs.chi2_fitted / dof));
     const Eigen::MatrixXd cov = least_squares_covariance(fa.J, ledger.weights());
     for (size_t j = 0; j < sp.effects.size(); ++j) {

@@ -10,7 +10,9 @@
 //     experiments with Gauss-Newton steps on DEM runs with common random numbers (replicate k
 //     packs with seed base + k at every parameter value); m = the number of coefficients.
 //  2. Residuals r_i = (measured_i − simulated_i) / σ_i with σ_i² = SE_meas,i² + s_sim,i² / R,
-//     s_sim,i pooled over the replicates of every evaluated point; χ² over all observables,
+//     s_sim,i pooled over the replicates of every evaluated point, and for a held-out
+//     observable (a prediction) + J_i C J_iᵀ, the variance its prediction takes from the
+//     fitted parameters' linearised covariance C; χ² over all observables,
 //     dof = n − m, and its p-value. p ≥ α: no significant misfit, nothing is added.
 //  3. Each candidate's signature: the change of every observable when the effect is switched
 //     on at one step from its "absent" value (same seeds). Linearised refit of the declared
@@ -76,6 +78,7 @@ struct ResidualRow {
   bool fitted = true;
   double measured = 0, measured_se = 0;
   double simulated = 0, sim_std = 0;   ///< mean over replicates and the pooled std of one run
+  double param_sd = 0;                 ///< a held-out prediction's std from the fitted parameters' uncertainty (0 when fitted)
   double sigma = 0;                    ///< combined uncertainty of the difference
   double z = 0;                        ///< (measured − simulated) / sigma
 };

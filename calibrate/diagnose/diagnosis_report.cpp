@@ -127,6 +127,8 @@ json diagnosis_json(const io::DiagnoseJob& job, const calib::DiagnosisResult& r,
                     {"after_z", a.z},
                     {"sigma_after", a.sigma},
                     {"sigma", a.sigma},
+                    {"param_sd_before", b.param_sd},
+                    {"param_sd_after", a.param_sd},
                     {"sim_std", a.sim_std}});
   }
   j["observables"] = rows;
@@ -188,7 +190,8 @@ void write_diagnosis_report(const std::string& out_dir, const io::DiagnoseJob& j
        << c.verification << "`.\n\n";
   }
   md << "## Error per observable, before and after\n\n";
-  md << "z = (measured − simulated) / σ, σ² = SE(measured)² + s_sim² / R.\n\n";
+  md << "z = (measured − simulated) / σ, σ² = SE(measured)² + s_sim² / R, and for a held-out observable + J C Jᵀ, "
+        "the variance of the prediction from the fitted parameters' linearised covariance C.\n\n";
   md << "| experiment | set | observable | measured | before | z before | after | z after |\n|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < r.declared.rows.size(); ++i) {
     const calib::ResidualRow& b = r.declared.rows[i];

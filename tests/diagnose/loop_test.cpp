@@ -183,5 +183,40 @@ TEST(Loop, NoHiddenEffectAddsNothing) {
   EXPECT_NEAR(r.declared.mu, 0.05, 4 * kSigma / 40);
 }
 
+TEST(Loop, HeldOutPredictionCarriesTheCoefficientsUncertainty) {
+  // Linear responses with the same packing noise at every coefficient: the affine slopes are
+  // the analytic ones, and the unified coefficient's variance is 1 / Σ (slope_i / σ_i)² over the
+  // fitted rows. A held-out row's prediction takes |slope_F| times its standard deviation.
+  const std::vector<std::string> names = two_effects(load_measured_data(kPaper));
+  Case c = make_case(names[0], names[1], 0.0, 0.0);
+  AnalyticSimulator sim(c.responses, 1);
+  DiagnoseSettings s = settings_for(names);
+  s.fitted = {"A", "B", "C", "D", "E"};
+  s.held_out = {"F"};
+  const DiagnosisResult r = run_diagnosis(s, c.data, sim);
+  auto slope = [&](const std::string& id) {
+    double t = 0;
+    for (const auto& [pair, v] : c.responses.at(id).slopes) t += v;
+    return t;
+  };
+  double info = 0;
+  int held = 0;
+  for (const ResidualRow& row : r.declared.rows) {
+    if (!row.fitted) continue;
+    EXPECT_EQ(row.param_sd, 0.0) << row.experiment;
+    info += std::pow(slope(row.experiment) / row.sigma, 2);
+  }
+  const double expected = std::abs(slope("F")) / std::sqrt(info);
+  for (const ResidualRow& row : r.declared.rows) {
+    if (row.fitted) continue;
+    ++held;
+    EXPECT_NEAR(row.param_sd, expected, 1e-6 * expected) << row.observable;
+    const double sim_var = row.sim_std * row.sim_std / s.replicates;
+    EXPECT_NEAR(row.sigma * row.sigma, row.measured_se * row.measured_se + sim_var + expected * expected,
+                1e-9 * row.sigma * row.sigma);
+  }
+  EXPECT_EQ(held, 3);
+}
+
 }  // namespace
 }  // namespace demcal::calib
