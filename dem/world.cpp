@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <sstream>
 
 #include "dem/contact/model.h"
@@ -210,7 +211,10 @@ void World::finalize() {
   for (auto* v : {&pair_ij_, &candidates_}) v->reserve(capacity);
   for (auto* v : {&pair_touch_, &touch_scratch_}) v->reserve(capacity);
   for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
-  if (def_.threads > 1) pair_result_.reserve(capacity);
+  if (def_.threads > 1) {
+    pair_result_.reserve(capacity);
+    moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
+  }
   for (int b = 0; b < n_bodies(); ++b) {
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + q_[b] * sub_offset_[s];
   }
@@ -220,7 +224,7 @@ void World::finalize() {
   add_gravity();
   pair_forces();
   wall_forces();
-  sum_forces();
+  if (def_.threads > 1) gather_forces(false);
 }
 
 int World::wall_index(const std::string& name) const {
@@ -230,19 +234,25 @@ int World::wall_index(const std::string& name) const {
   return -1;
 }
 
-void World::half_kick() {
+void World::kick(int b) {
   const double h = 0.5 * dt_;
-  const int nb = n_bodies();
-  for (int b = 0; b < nb; ++b) {
-    v_[b] += (h * inv_m_[b]) * f_[b];
-    L_[b] += h * tau_[b];
-    update_omega(b);
-  }
+  v_[b] += (h * inv_m_[b]) * f_[b];
+  L_[b] += h * tau_[b];
+  update_omega(b);
 }
 
-void World::drift_and_update_subs() {
+void World::half_kick() {
   const int nb = n_bodies();
+  for (int b = 0; b < nb; ++b) kick(b);
+}
+
+void World::kick_and_drift() {
+  // Each body alone: its half kick, then its drift (positions, orientation, sub-sphere
+  // positions); walls move in step() before this.
+  const int nb = n_bodies();
+#pragma omp for schedule(static)
   for (int b = 0; b < nb; ++b) {
+    kick(b);
     x_[b] += dt_ * v_[b];
     if (single_sphere_[b]) {
       sub_x_[sub_begin_[b]] = x_[b];
@@ -252,7 +262,6 @@ void World::drift_and_update_subs() {
     const Eigen::Matrix3d R = q_[b].toRotationMatrix();
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
   }
-  for (Wall& w : walls_) w.displacement += dt_ * w.velocity;
 }
 
 namespace {
@@ -365,17 +374,49 @@ void World::sort_storage() {
   permute(pair_hist_, t.integer, t.hist);
 }
 
+bool World::walls_moved_past_skin() const {
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (int k = 0; k < n_walls(); ++k) {
+    if ((walls_[k].displacement - wall_disp_built_[k]).squaredNorm() > limit2) return true;
+  }
+  return false;
+}
+
 void World::update_neighbours() {
-  const int n = n_subs();
   if (rebuilds_ > 0) {
     const double limit2 = 0.25 * skin_ * skin_;
     bool need = false;
-    for (int s = 0; s < n && !need; ++s) need = (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
-    for (int k = 0; k < n_walls() && !need; ++k) {
-      need = (walls_[k].displacement - wall_disp_built_[k]).squaredNorm() > limit2;
-    }
-    if (!need) return;
+    for (int s = 0; s < n_subs() && !need; ++s) need = (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
+    if (!need && !walls_moved_past_skin()) return;
   }
+  rebuild_neighbours();
+}
+
+void World::update_neighbours_team(std::exception_ptr& error) {
+  // Every thread checks its share of the sub-spheres; one rebuilds while the others wait.
+  const double limit2 = 0.25 * skin_ * skin_;
+  const int n = n_subs();
+  bool moved = false;
+#pragma omp for schedule(static) nowait
+  for (int s = 0; s < n; ++s) moved = moved || (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
+  moved_by_thread_[static_cast<size_t>(omp_get_thread_num())] = moved ? 1 : 0;
+#pragma omp barrier
+#pragma omp single
+  {
+    bool any = false;
+    for (char m : moved_by_thread_) any = any || m;
+    if (any || walls_moved_past_skin()) {
+      try {
+        rebuild_neighbours();
+      } catch (...) {
+        error = std::current_exception();
+      }
+    }
+  }
+}
+
+void World::rebuild_neighbours() {
+  const int n = n_subs();
   if (def_.sort_interval > 0 && (sorts_ == 0 || steps_ - sorted_at_step_ >= def_.sort_interval)) sort_storage();
   // Walls a sub-sphere may reach before the next build (it and the wall each move < skin/2).
   for (int s = 0; s < n; ++s) {
@@ -401,21 +442,41 @@ void World::update_neighbours() {
   pair_ij_.swap(candidates_);
   pair_touch_.swap(touch_scratch_);
   pair_hist_.swap(hist_scratch_);
-  if (def_.threads > 1) pair_result_.resize(pair_ij_.size());
+  if (def_.threads > 1) {
+    pair_result_.resize(pair_ij_.size());
+    index_body_pairs();
+  }
   sub_x_built_ = sub_x_;
   ++rebuilds_;
 }
 
+void World::index_body_pairs() {
+  // Each body's pairs in pair order, tagged with its side: p * 2 (i) or p * 2 + 1 (j).
+  const int nb = n_bodies(), np = static_cast<int>(pair_ij_.size());
+  body_pair_begin_.assign(static_cast<size_t>(nb) + 1, 0);
+  for (const auto& [i, j] : pair_ij_) {
+    ++body_pair_begin_[sub_body_[i] + 1];
+    ++body_pair_begin_[sub_body_[j] + 1];
+  }
+  for (int b = 0; b < nb; ++b) body_pair_begin_[b + 1] += body_pair_begin_[b];
+  body_pair_.resize(static_cast<size_t>(2) * np);
+  body_pair_fill_.assign(body_pair_begin_.begin(), body_pair_begin_.end() - 1);
+  for (int p = 0; p < np; ++p) {
+    body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].first]]++] = 2 * p;
+    body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].second]]++] = 2 * p + 1;
+  }
+}
+
 void World::pair_forces() {
   // One thread adds each touching pair's force and torques to its bodies as it goes; several
-  // store them in the pair's result slot for sum_forces. Either way the additions happen in pair
+  // store them in the pair's result slot for gather_forces. Either way the additions happen in pair
   // order with the same operands, so the state is the same bits for every thread count.
   const int np = static_cast<int>(pair_ij_.size());
   const int ns = static_cast<int>(def_.species.size());
   const LeverArm lever = def_.lever_arm;
   const double dt = dt_;
   const bool direct = def_.threads <= 1;
-#pragma omp parallel for schedule(static) num_threads(def_.threads) if (!direct && np > 256)
+#pragma omp for schedule(static) nowait
   for (int p = 0; p < np; ++p) {
     const auto [i, j] = pair_ij_[p];
     const Vec3 d = sub_x_[i] - sub_x_[j];
@@ -482,7 +543,7 @@ void World::wall_forces() {
   const int nw = n_walls();
   const bool lever_com = def_.lever_arm == LeverArm::kCentreOfMass;
   const double dt = dt_;
-#pragma omp parallel for schedule(static) num_threads(def_.threads) if (n > 256)
+#pragma omp for schedule(static)
   for (int s = 0; s < n; ++s) {
     Vec3 F_sum = Vec3::Zero(), T_sum = Vec3::Zero();
     std::uint32_t touch = 0;
@@ -528,7 +589,7 @@ void World::wall_forces() {
     wall_torque_[s] = T_sum;
     wall_touch_[s] = touch;
   }
-  if (def_.threads <= 1) add_wall_results();  // else sum_forces adds them after the pairs
+  if (def_.threads <= 1) add_wall_results();  // else gather_forces adds them after the pairs
 }
 
 void World::add_wall_results() {
@@ -548,27 +609,65 @@ void World::add_gravity() {
   }
 }
 
-void World::sum_forces() {
-  // Several threads: the pairs' results in pair order, then the walls' in sub-sphere order — the
-  // additions one thread made as it went (pair_forces, wall_forces).
-  if (def_.threads <= 1) return;
-  const int np = static_cast<int>(pair_ij_.size());
-  for (int p = 0; p < np; ++p) {
-    if (pair_touch_[p]) add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
+void World::gather_forces(bool and_kick) {
+  // Several threads: each body sums its own pairs' results in pair order, then its sub-spheres'
+  // wall results in sub-sphere order, onto gravity — the additions one thread makes as it goes
+  // (pair_forces, wall_forces), in the same order on every body, so the same bits.
+  const int nb = n_bodies();
+#pragma omp for schedule(static)
+  for (int b = 0; b < nb; ++b) {
+    Vec3 f = m_[b] * def_.gravity;
+    Vec3 t = Vec3::Zero();
+    for (int k = body_pair_begin_[b]; k < body_pair_begin_[b + 1]; ++k) {
+      const int e = body_pair_[k], p = e >> 1;
+      if (!pair_touch_[p]) continue;
+      const PairResult& r = pair_result_[p];
+      if (e & 1) {
+        f -= r.force;
+        t += r.torque_j;
+      } else {
+        f += r.force;
+        t += r.torque_i;
+      }
+    }
+    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) {
+      if (!wall_touch_[s]) continue;
+      f += wall_force_[s];
+      t += wall_torque_[s];
+    }
+    f_[b] = f;
+    tau_[b] = t;
+    if (and_kick) kick(b);
   }
-  add_wall_results();
+}
+
+void World::step_team(std::exception_ptr& error) {
+  kick_and_drift();
+  update_neighbours_team(error);
+  if (error) return;  // set in the single construct, seen by every thread after its barrier
+  pair_forces();
+  wall_forces();
+  gather_forces(true);
 }
 
 void World::step() {
   DEMCAL_ASSERT(finalized_, "step before finalize");
-  half_kick();
-  drift_and_update_subs();
-  update_neighbours();
-  add_gravity();
-  pair_forces();
-  wall_forces();
-  sum_forces();
-  half_kick();
+  for (Wall& w : walls_) w.displacement += dt_ * w.velocity;
+  if (def_.threads > 1) {
+    // One team per step: kick and drift, the skin check, pairs and walls, and each body's sum
+    // and second half kick are shared out; only a neighbour rebuild runs on one thread.
+    std::exception_ptr error;
+#pragma omp parallel num_threads(def_.threads)
+    step_team(error);
+    if (error) std::rethrow_exception(error);
+  } else {
+    kick_and_drift();
+    update_neighbours();
+    add_gravity();
+    pair_forces();
+    wall_forces();
+    half_kick();
+  }
   time_ += dt_;
   ++steps_;
 }

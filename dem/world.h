@@ -7,9 +7,10 @@
 //  - One step is allocation-free except when the Verlet list is rebuilt and outgrows its
 //    capacity (reserved generously at creation).
 //  - Determinism: for the same WorldDef, bodies and inputs the state after n steps is
-//    bit-identical for ANY thread count. Threads only compute per-contact results into the
-//    contact's own slot; forces are then summed onto bodies serially in contact order, which is
-//    creation order of the sorted (i, j) pair list. See docs/architecture.md.
+//    bit-identical for ANY thread count. Threads compute per-contact results into the
+//    contact's own slot; each body then sums its own contacts in contact order (the sorted
+//    (i, j) pair list), then its walls in sub-sphere order — the order in which one thread adds
+//    them as it goes. See docs/architecture.md.
 //  - Stable numbering: a body keeps the index add_body gave it, a sub-sphere its index in
 //    add order, in every accessor. Internally bodies and their sub-spheres are stored in
 //    spatial order (a Morton curve over the body centres, re-sorted at the first neighbour-list
@@ -17,13 +18,15 @@
 //    contacts and a thread's share of the pair list lie close in memory; the storage order is a
 //    function of the state and the step count only, so it keeps the determinism above.
 //
-// Step pipeline (World::step): half kick → drift (positions, orientations, sub-sphere
-// positions, walls) → neighbour list update if any sub-sphere moved more than skin/2 →
-// pair contacts → wall contacts → sum onto bodies (+ gravity) → half kick.
+// Step pipeline (World::step): walls move → per body, half kick and drift (position,
+// orientation, sub-sphere positions) → neighbour list update if any sub-sphere moved more than
+// skin/2 → pair contacts → wall contacts → sum onto bodies (+ gravity) → half kick. With
+// several threads one OpenMP team runs the whole step, every phase shared out but the rebuild.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -166,13 +169,21 @@ class World {
     Vec3 torque_i, torque_j; // about the bodies' centres of mass (unit: N m)
   };
 
-  void drift_and_update_subs();
+  // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside step()'s team
+  // each thread takes its share; called outside a team (finalize, one thread) they run whole.
+  void step_team(std::exception_ptr& error);  // the step's phases, run by every thread of the team
+  void kick_and_drift();                      // shared, per body: half kick, then drift
   void update_neighbours();
+  void update_neighbours_team(std::exception_ptr& error);  // shared check; one thread rebuilds
+  bool walls_moved_past_skin() const;
+  void rebuild_neighbours();
+  void index_body_pairs();                    // several threads: each body's pairs, for gather_forces
   void sort_storage();
-  void pair_forces();
-  void wall_forces();
-  void sum_forces();
+  void pair_forces();                         // shared, per pair (no barrier after it)
+  void wall_forces();                         // shared, per sub-sphere
+  void gather_forces(bool and_kick);          // several threads, shared per body: gravity + pairs + walls
   void add_gravity();
+  void kick(int b);
   void half_kick();
   void update_omega(int b) {  // ω = R I⁻¹ Rᵀ L; a sphere's I is isotropic
     if (single_sphere_[b]) {
@@ -219,6 +230,8 @@ class World {
   std::vector<char> pair_touch_, touch_scratch_;
   std::vector<ContactHistory> pair_hist_, hist_scratch_;
   std::vector<PairResult> pair_result_;  // written only when threads > 1 (see pair_forces)
+  std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
+  std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
   CellGrid grid_;
   std::vector<ContactHistory> wall_hist_;  // n_subs × n_walls
   std::vector<Vec3> wall_force_, wall_torque_;  // per sub-sphere, summed over walls
