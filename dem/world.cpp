@@ -234,34 +234,33 @@ int World::wall_index(const std::string& name) const {
   return -1;
 }
 
-void World::kick(int b) {
-  const double h = 0.5 * dt_;
-  v_[b] += (h * inv_m_[b]) * f_[b];
-  L_[b] += h * tau_[b];
-  update_omega(b);
-}
-
 void World::half_kick() {
   const int nb = n_bodies();
   for (int b = 0; b < nb; ++b) kick(b);
 }
 
-void World::kick_and_drift() {
+bool World::kick_and_drift(bool check_skin) {
   // Each body alone: its half kick, then its drift (positions, orientation, sub-sphere
-  // positions); walls move in step() before this.
+  // positions); walls move in step() before this. With `check_skin`, whether a sub-sphere of
+  // this thread's bodies moved more than skin/2 since the last build. No barrier at the end.
   const int nb = n_bodies();
-#pragma omp for schedule(static)
+  const double limit2 = 0.25 * skin_ * skin_;
+  bool moved = false;
+#pragma omp for schedule(static) nowait
   for (int b = 0; b < nb; ++b) {
     kick(b);
     x_[b] += dt_ * v_[b];
     if (single_sphere_[b]) {
       sub_x_[sub_begin_[b]] = x_[b];
-      continue;
+    } else {
+      rotate_body(b);
+      const Eigen::Matrix3d R = q_[b].toRotationMatrix();
+      for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
     }
-    rotate_body(b);
-    const Eigen::Matrix3d R = q_[b].toRotationMatrix();
-    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
+    if (!check_skin || moved) continue;
+    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) moved = moved || (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
   }
+  return moved;
 }
 
 namespace {
@@ -392,13 +391,9 @@ void World::update_neighbours() {
   rebuild_neighbours();
 }
 
-void World::update_neighbours_team(std::exception_ptr& error) {
-  // Every thread checks its share of the sub-spheres; one rebuilds while the others wait.
-  const double limit2 = 0.25 * skin_ * skin_;
-  const int n = n_subs();
-  bool moved = false;
-#pragma omp for schedule(static) nowait
-  for (int s = 0; s < n; ++s) moved = moved || (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
+void World::update_neighbours_team(bool moved, std::exception_ptr& error) {
+  // Every thread has checked its own bodies' sub-spheres (`moved`); one rebuilds while the
+  // others wait.
   moved_by_thread_[static_cast<size_t>(omp_get_thread_num())] = moved ? 1 : 0;
 #pragma omp barrier
 #pragma omp single
@@ -476,8 +471,7 @@ void World::pair_forces() {
   const LeverArm lever = def_.lever_arm;
   const double dt = dt_;
   const bool direct = def_.threads <= 1;
-#pragma omp for schedule(static) nowait
-  for (int p = 0; p < np; ++p) {
+  auto one = [&](int p) __attribute__((always_inline)) {  // one pair, in both loops below
     const auto [i, j] = pair_ij_[p];
     const Vec3 d = sub_x_[i] - sub_x_[j];
     const double r_i = sub_r_[i], r_j = sub_r_[j];
@@ -488,7 +482,7 @@ void World::pair_forces() {
         pair_hist_[p] = ContactHistory{};
         pair_touch_[p] = 0;
       }
-      continue;
+      return;
     }
     const int bi = sub_body_[i], bj = sub_body_[j];
     const double dist = std::sqrt(dist2);
@@ -535,7 +529,13 @@ void World::pair_forces() {
     } else {
       pair_result_[p] = {r.force, torque_i, torque_j};
     }
+  };
+  if (direct) {
+    for (int p = 0; p < np; ++p) one(p);
+    return;
   }
+#pragma omp for schedule(dynamic, 256) nowait
+  for (int p = 0; p < np; ++p) one(p);
 }
 
 void World::wall_forces() {
@@ -642,8 +642,7 @@ void World::gather_forces(bool and_kick) {
 }
 
 void World::step_team(std::exception_ptr& error) {
-  kick_and_drift();
-  update_neighbours_team(error);
+  update_neighbours_team(kick_and_drift(true), error);
   if (error) return;  // set in the single construct, seen by every thread after its barrier
   pair_forces();
   wall_forces();
@@ -661,7 +660,7 @@ void World::step() {
     step_team(error);
     if (error) std::rethrow_exception(error);
   } else {
-    kick_and_drift();
+    kick_and_drift(false);
     update_neighbours();
     add_gravity();
     pair_forces();

@@ -172,18 +172,23 @@ class World {
   // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside step()'s team
   // each thread takes its share; called outside a team (finalize, one thread) they run whole.
   void step_team(std::exception_ptr& error);  // the step's phases, run by every thread of the team
-  void kick_and_drift();                      // shared, per body: half kick, then drift
+  bool kick_and_drift(bool check_skin);       // shared, per body: half kick, then drift (no barrier)
   void update_neighbours();
-  void update_neighbours_team(std::exception_ptr& error);  // shared check; one thread rebuilds
+  void update_neighbours_team(bool moved, std::exception_ptr& error);  // one thread rebuilds
   bool walls_moved_past_skin() const;
   void rebuild_neighbours();
   void index_body_pairs();                    // several threads: each body's pairs, for gather_forces
   void sort_storage();
-  void pair_forces();                         // shared, per pair (no barrier after it)
+  void pair_forces();                         // shared, per pair in chunks taken as threads free up (no barrier)
   void wall_forces();                         // shared, per sub-sphere
   void gather_forces(bool and_kick);          // several threads, shared per body: gravity + pairs + walls
   void add_gravity();
-  void kick(int b);
+  void kick(int b) {  // half a step of the force and torque onto body b's momenta
+    const double h = 0.5 * dt_;
+    v_[b] += (h * inv_m_[b]) * f_[b];
+    L_[b] += h * tau_[b];
+    update_omega(b);
+  }
   void half_kick();
   void update_omega(int b) {  // ω = R I⁻¹ Rᵀ L; a sphere's I is isotropic
     if (single_sphere_[b]) {
