@@ -534,7 +534,7 @@ void World::pair_forces() {
     for (int p = 0; p < np; ++p) one(p);
     return;
   }
-#pragma omp for schedule(dynamic, 256) nowait
+#pragma omp for schedule(static) nowait
   for (int p = 0; p < np; ++p) one(p);
 }
 

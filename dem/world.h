@@ -179,7 +179,7 @@ class World {
   void rebuild_neighbours();
   void index_body_pairs();                    // several threads: each body's pairs, for gather_forces
   void sort_storage();
-  void pair_forces();                         // shared, per pair in chunks taken as threads free up (no barrier)
+  void pair_forces();                         // shared, per pair (no barrier after it)
   void wall_forces();                         // shared, per sub-sphere
   void gather_forces(bool and_kick);          // several threads, shared per body: gravity + pairs + walls
   void add_gravity();

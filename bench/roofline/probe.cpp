@@ -1,0 +1,153 @@
+// This machine's ceilings for the roofline of docs/BENCHMARKS.md §11: the core clock, the
+// floating-point peaks (scalar add + multiply, AVX2 fused multiply-add), the throughput of the
+// two long-latency operations the contact law leans on (square root, division), and memory
+// bandwidth (STREAM triad) from the caches to main memory. One JSON object on stdout.
+//
+// Each kernel runs enough work for about 0.2 s and reports the best of five runs (a probe of a
+// ceiling takes the fastest repetition; the slow ones are the machine's other work). Built by
+// bench/roofline.sh with -O2 -march=native.
+#include <immintrin.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <vector>
+
+namespace {
+
+double seconds_of(auto&& f) {
+  double best = 1e300;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
+
+volatile double g_sink;  // keeps every kernel's result alive
+
+// A chain of dependent integer additions, one cycle each: cycles per second.
+double clock_hz() {
+  const std::int64_t n = 200'000'000;
+  const double t = seconds_of([&] {
+    std::int64_t x = 0, y = 1;
+    for (std::int64_t i = 0; i < n; i += 8) {
+      asm volatile(
+          "add %1, %0\n\tadd %1, %0\n\tadd %1, %0\n\tadd %1, %0\n\t"
+          "add %1, %0\n\tadd %1, %0\n\tadd %1, %0\n\tadd %1, %0"
+          : "+r"(x)
+          : "r"(y));
+    }
+    g_sink = static_cast<double>(x);
+  });
+  return static_cast<double>(n) / t;
+}
+
+// Scalar multiply and add on 12 independent chains (no fusion, no vectors): flop/s.
+[[gnu::optimize("no-tree-vectorize")]] double scalar_peak() {
+  const std::int64_t n = 40'000'000;
+  const double t = seconds_of([&] {
+    double a[12];
+    for (int k = 0; k < 12; ++k) a[k] = 1.0 + 1e-9 * k;
+    const double m = 0.999999999, c = 1e-9;
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 12; ++k) {
+        a[k] = a[k] * m;
+        a[k] = a[k] + c;
+        asm volatile("" : "+x"(a[k]));
+      }
+    }
+    double s = 0;
+    for (double v : a) s += v;
+    g_sink = s;
+  });
+  return 2.0 * 12 * static_cast<double>(n) / t;
+}
+
+// AVX2 fused multiply-add on 12 independent 4-wide chains: flop/s (2 per lane and FMA).
+double avx2_fma_peak() {
+  const std::int64_t n = 40'000'000;
+  const double t = seconds_of([&] {
+    __m256d a[12];
+    for (int k = 0; k < 12; ++k) a[k] = _mm256_set1_pd(1.0 + 1e-9 * k);
+    const __m256d m = _mm256_set1_pd(0.999999999), c = _mm256_set1_pd(1e-9);
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 12; ++k) {
+        a[k] = _mm256_fmadd_pd(a[k], m, c);
+        asm volatile("" : "+x"(a[k]));
+      }
+    }
+    __m256d s = a[0];
+    for (int k = 1; k < 12; ++k) s = _mm256_add_pd(s, a[k]);
+    double out[4];
+    _mm256_storeu_pd(out, s);
+    g_sink = out[0] + out[1] + out[2] + out[3];
+  });
+  return 2.0 * 4 * 12 * static_cast<double>(n) / t;
+}
+
+// Scalar square roots (or divisions) on 8 independent operands: operations per second.
+template <bool kSqrt>
+[[gnu::optimize("no-tree-vectorize")]] double long_op_rate() {
+  const std::int64_t n = 20'000'000;
+  const double t = seconds_of([&] {
+    double a[8];
+    for (int k = 0; k < 8; ++k) a[k] = 2.0 + k;
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 8; ++k) {
+        double v = a[k];
+        asm volatile("" : "+x"(v));
+        double r;
+        if constexpr (kSqrt) {
+          r = __builtin_sqrt(v);
+        } else {
+          r = 1.0 / v;
+        }
+        asm volatile("" : "+x"(r));
+        g_sink = r;  // independent of the next iteration: throughput, not latency
+      }
+    }
+  });
+  return 8.0 * static_cast<double>(n) / t;
+}
+
+// STREAM triad a = b + s c over arrays of `bytes` each, `threads` threads: bytes/s counted as
+// STREAM does (24 per element: two reads and a write).
+double triad(std::size_t bytes, int threads) {
+  const std::size_t n = bytes / sizeof(double);
+  std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
+  const std::size_t reps = std::max<std::size_t>(1, (std::size_t{1} << 31) / (24 * n));
+  const double t = seconds_of([&] {
+    for (std::size_t r = 0; r < reps; ++r) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+      for (std::size_t i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
+      asm volatile("" ::"r"(a.data()) : "memory");
+    }
+  });
+  g_sink = a[n / 2];
+  return 24.0 * static_cast<double>(n) * static_cast<double>(reps) / t;
+}
+
+}  // namespace
+
+int main() {
+  const double hz = clock_hz();
+  std::printf("{\n  \"clock_ghz\": %.3f,\n", hz / 1e9);
+  std::printf("  \"scalar_mul_add_gflops\": %.2f,\n", scalar_peak() / 1e9);
+  std::printf("  \"avx2_fma_gflops\": %.2f,\n", avx2_fma_peak() / 1e9);
+  std::printf("  \"scalar_sqrt_per_ns\": %.3f,\n", long_op_rate<true>() / 1e9);
+  std::printf("  \"scalar_div_per_ns\": %.3f,\n", long_op_rate<false>() / 1e9);
+  std::printf("  \"triad_gb_s\": {");
+  const std::size_t sizes[] = {16u << 10, 256u << 10, 4u << 20, 256u << 20};
+  const char* names[] = {"16KiB", "256KiB", "4MiB", "256MiB"};
+  for (int k = 0; k < 4; ++k) {
+    std::printf("%s\"%s_1t\": %.1f, \"%s_2t\": %.1f", k ? ", " : "", names[k], triad(sizes[k], 1) / 1e9, names[k],
+                triad(sizes[k], 2) / 1e9);
+  }
+  std::printf("}\n}\n");
+  return 0;
+}
