@@ -6,5 +6,5 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 mkdir -p "$ROOT/bench/out"
-g++ -std=c++20 -O2 -march=native -fopenmp -fno-math-errno "$ROOT/bench/roofline/probe.cpp" -o "$ROOT/bench/out/roofline_probe"
+g++ -std=c++20 -O2 -march=native -ffp-contract=off -fopenmp -fno-math-errno "$ROOT/bench/roofline/probe.cpp" -o "$ROOT/bench/out/roofline_probe"
 "$ROOT/bench/out/roofline_probe" | tee "$ROOT/bench/out/roofline.json"

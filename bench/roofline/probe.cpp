@@ -47,42 +47,49 @@ double clock_hz() {
   return static_cast<double>(n) / t;
 }
 
-// Scalar multiply and add on 12 independent chains (no fusion, no vectors): flop/s.
-[[gnu::optimize("no-tree-vectorize")]] double scalar_peak() {
+#define DEMCAL_CHAINS(X) X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11)
+
+// Scalar multiply and add on 12 independent chains, in registers (no fusion, no vectors):
+// flop/s. A chain's multiply waits for its add, so 12 chains keep every pipe busy.
+[[gnu::optimize("no-tree-vectorize", "no-tree-slp-vectorize")]] double scalar_peak() {
   const std::int64_t n = 40'000'000;
   const double t = seconds_of([&] {
-    double a[12];
-    for (int k = 0; k < 12; ++k) a[k] = 1.0 + 1e-9 * k;
-    const double m = 0.999999999, c = 1e-9;
+#define DECL(k) double a##k = 1.0 + 1e-9 * k;
+    DEMCAL_CHAINS(DECL)
+#undef DECL
+    double m = 0.999999999, c = 1e-9;
+    asm volatile("" : "+x"(m), "+x"(c));
     for (std::int64_t i = 0; i < n; ++i) {
-      for (int k = 0; k < 12; ++k) {
-        a[k] = a[k] * m;
-        a[k] = a[k] + c;
-        asm volatile("" : "+x"(a[k]));
-      }
+#define STEP(k) a##k = a##k * m + c;
+      DEMCAL_CHAINS(STEP)
+#undef STEP
     }
-    double s = 0;
-    for (double v : a) s += v;
-    g_sink = s;
+#define SUM(k) +a##k
+    g_sink = 0.0 DEMCAL_CHAINS(SUM);
+#undef SUM
   });
   return 2.0 * 12 * static_cast<double>(n) / t;
 }
 
-// AVX2 fused multiply-add on 12 independent 4-wide chains: flop/s (2 per lane and FMA).
+// AVX2 fused multiply-add on 12 independent 4-wide chains in registers: flop/s (2 per lane and
+// FMA).
 double avx2_fma_peak() {
   const std::int64_t n = 40'000'000;
   const double t = seconds_of([&] {
-    __m256d a[12];
-    for (int k = 0; k < 12; ++k) a[k] = _mm256_set1_pd(1.0 + 1e-9 * k);
-    const __m256d m = _mm256_set1_pd(0.999999999), c = _mm256_set1_pd(1e-9);
+#define DECL(k) __m256d a##k = _mm256_set1_pd(1.0 + 1e-9 * k);
+    DEMCAL_CHAINS(DECL)
+#undef DECL
+    __m256d m = _mm256_set1_pd(0.999999999), c = _mm256_set1_pd(1e-9);
+    asm volatile("" : "+x"(m), "+x"(c));
     for (std::int64_t i = 0; i < n; ++i) {
-      for (int k = 0; k < 12; ++k) {
-        a[k] = _mm256_fmadd_pd(a[k], m, c);
-        asm volatile("" : "+x"(a[k]));
-      }
+#define STEP(k) a##k = _mm256_fmadd_pd(a##k, m, c);
+      DEMCAL_CHAINS(STEP)
+#undef STEP
     }
-    __m256d s = a[0];
-    for (int k = 1; k < 12; ++k) s = _mm256_add_pd(s, a[k]);
+    __m256d s = a0;
+#define SUM(k) s = _mm256_add_pd(s, a##k);
+    DEMCAL_CHAINS(SUM)
+#undef SUM
     double out[4];
     _mm256_storeu_pd(out, s);
     g_sink = out[0] + out[1] + out[2] + out[3];
@@ -122,8 +129,9 @@ double triad(std::size_t bytes, int threads) {
   std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
   const std::size_t reps = std::max<std::size_t>(1, (std::size_t{1} << 31) / (24 * n));
   const double t = seconds_of([&] {
+#pragma omp parallel num_threads(threads)
     for (std::size_t r = 0; r < reps; ++r) {
-#pragma omp parallel for num_threads(threads) schedule(static)
+#pragma omp for schedule(static)
       for (std::size_t i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
       asm volatile("" ::"r"(a.data()) : "memory");
     }
