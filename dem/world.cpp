@@ -211,6 +211,7 @@ void World::finalize() {
   for (auto* v : {&pair_ij_, &candidates_}) v->reserve(capacity);
   for (auto* v : {&pair_touch_, &touch_scratch_}) v->reserve(capacity);
   for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
+  pair_star_.reserve(capacity);
   if (def_.threads > 1) {
     pair_result_.reserve(capacity);
     moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
@@ -437,6 +438,14 @@ void World::rebuild_neighbours() {
   pair_ij_.swap(candidates_);
   pair_touch_.swap(touch_scratch_);
   pair_hist_.swap(hist_scratch_);
+  // A pair's effective radius and mass are constants of the pair: two divisions once per
+  // build instead of once per touching step.
+  pair_star_.resize(pair_ij_.size());
+  for (size_t p = 0; p < pair_ij_.size(); ++p) {
+    const auto [i, j] = pair_ij_[p];
+    const double mi = m_[sub_body_[i]], mj = m_[sub_body_[j]];
+    pair_star_[p] = {sub_r_[i] * sub_r_[j] / (sub_r_[i] + sub_r_[j]), mi * mj / (mi + mj)};
+  }
   if (def_.threads > 1) {
     pair_result_.resize(pair_ij_.size());
     index_body_pairs();
@@ -489,10 +498,10 @@ void World::pair_forces() {
     ContactGeometry g;
     g.n = d * (1.0 / dist);  // one division, not three
     g.delta = reach - dist;
-    g.R_star = r_i * r_j / reach;
+    g.R_star = pair_star_[p].R_star;
     g.r_i = r_i;
     g.r_j = r_j;
-    g.m_star = m_[bi] * m_[bj] / (m_[bi] + m_[bj]);
+    g.m_star = pair_star_[p].m_star;
     const Vec3 c = sub_x_[i] - (r_i - 0.5 * g.delta) * g.n;  // contact point
     const Vec3 arm_i = c - x_[bi], arm_j = c - x_[bj];
     g.v_rel = (v_[bi] + w_[bi].cross(arm_i)) - (v_[bj] + w_[bj].cross(arm_j));
@@ -614,7 +623,7 @@ void World::gather_forces(bool and_kick) {
   // wall results in sub-sphere order, onto gravity — the additions one thread makes as it goes
   // (pair_forces, wall_forces), in the same order on every body, so the same bits.
   const int nb = n_bodies();
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int b = 0; b < nb; ++b) {
     Vec3 f = m_[b] * def_.gravity;
     Vec3 t = Vec3::Zero();

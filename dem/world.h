@@ -181,7 +181,7 @@ class World {
   void sort_storage();
   void pair_forces();                         // shared, per pair (no barrier after it)
   void wall_forces();                         // shared, per sub-sphere
-  void gather_forces(bool and_kick);          // several threads, shared per body: gravity + pairs + walls
+  void gather_forces(bool and_kick);          // several threads, shared per body: gravity + pairs + walls (no barrier: the team's end is one)
   void add_gravity();
   void kick(int b) {  // half a step of the force and torque onto body b's momenta
     const double h = 0.5 * dt_;
@@ -229,11 +229,15 @@ class World {
   std::vector<Vec3> sub_offset_, sub_x_, sub_x_built_;
 
   // Contacts: the Verlet list as structure of arrays, sorted by (i, j) of sub-sphere slots,
-  // i < j. Every listed pair is tested each step (8 bytes of indices read); the history (48
+  // i < j. Every listed pair is tested each step (8 bytes of indices read); the constants R*, m* (16 bytes), the history (48
   // bytes) and the results (72) are touched only while the pair touches.
   std::vector<std::pair<int, int>> pair_ij_, candidates_;
   std::vector<char> pair_touch_, touch_scratch_;
   std::vector<ContactHistory> pair_hist_, hist_scratch_;
+  struct PairStar {                      // constants of a listed pair, set at each build
+    double R_star, m_star;               // r_i r_j / (r_i + r_j), m_i m_j / (m_i + m_j) (unit: m, kg)
+  };
+  std::vector<PairStar> pair_star_;
   std::vector<PairResult> pair_result_;  // written only when threads > 1 (see pair_forces)
   std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
