@@ -3,6 +3,7 @@
 // their own slots and summed serially in contact order.
 #include <gtest/gtest.h>
 
+#include "dem/body/particle_template.h"
 #include "dem/scenarios/repose_test.h"
 #include "dem/errors.h"
 #include "dem/verify/single_body.h"
@@ -39,6 +40,24 @@ TEST(Determinism, SameHashAcrossRunsAndThreadCounts) {
   EXPECT_EQ(run_repose_test(small_pile(1)).state_hash, h1);
   EXPECT_EQ(run_repose_test(small_pile(2)).state_hash, h1);
   EXPECT_EQ(run_repose_test(small_pile(3)).state_hash, h1);
+}
+
+TEST(Determinism, ClumpPileHasTheSameHashAcrossThreadCounts) {
+  // Rigid clumps: every body has several sub-spheres, rotates (the implicit midpoint rule in the
+  // shared drift) and gathers the pairs and walls of all its sub-spheres.
+  auto clump_pile = [](int threads) {
+    ReposeTestDef def = small_pile(threads);
+    SphereSet s;
+    s.centres = {Vec3(0, 0, 0), Vec3(0.004, 0.001, 0), Vec3(0.001, 0.003, 0.001)};
+    s.radii = {0.003, 0.0025, 0.002};
+    def.population[0].count = 120;
+    def.population[0].shape = clump_template(s, 20.0);
+    def.max_time_s = 0.3;
+    return def;
+  };
+  const ReposeTestResult r1 = run_repose_test(clump_pile(1));
+  EXPECT_EQ(run_repose_test(clump_pile(2)).state_hash, r1.state_hash);
+  EXPECT_EQ(run_repose_test(clump_pile(3)).state_hash, r1.state_hash);
 }
 
 TEST(Determinism, SeedChangesThePacking) {
