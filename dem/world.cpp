@@ -221,7 +221,7 @@ void World::finalize() {
   }
   finalized_ = true;
   rebuilds_ = 0;
-  update_neighbours();
+  rebuild_neighbours();
   add_gravity();
   pair_forces();
   wall_forces();
@@ -240,12 +240,19 @@ void World::half_kick() {
   for (int b = 0; b < nb; ++b) kick(b);
 }
 
+bool World::subs_moved_past_skin(int s0, int s1) const {
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (int s = s0; s < s1; ++s) {
+    if ((sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2) return true;
+  }
+  return false;
+}
+
 bool World::kick_and_drift(bool check_skin) {
   // Each body alone: its half kick, then its drift (positions, orientation, sub-sphere
   // positions); walls move in step() before this. With `check_skin`, whether a sub-sphere of
   // this thread's bodies moved more than skin/2 since the last build. No barrier at the end.
   const int nb = n_bodies();
-  const double limit2 = 0.25 * skin_ * skin_;
   bool moved = false;
 #pragma omp for schedule(static) nowait
   for (int b = 0; b < nb; ++b) {
@@ -258,8 +265,7 @@ bool World::kick_and_drift(bool check_skin) {
       const Eigen::Matrix3d R = q_[b].toRotationMatrix();
       for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
     }
-    if (!check_skin || moved) continue;
-    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) moved = moved || (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
+    moved = moved || (check_skin && subs_moved_past_skin(sub_begin_[b], sub_begin_[b + 1]));
   }
   return moved;
 }
@@ -374,22 +380,10 @@ void World::sort_storage() {
   permute(pair_hist_, t.integer, t.hist);
 }
 
-bool World::walls_moved_past_skin() const {
+void World::update_neighbours(bool moved) {
   const double limit2 = 0.25 * skin_ * skin_;
-  for (int k = 0; k < n_walls(); ++k) {
-    if ((walls_[k].displacement - wall_disp_built_[k]).squaredNorm() > limit2) return true;
-  }
-  return false;
-}
-
-void World::update_neighbours() {
-  if (rebuilds_ > 0) {
-    const double limit2 = 0.25 * skin_ * skin_;
-    bool need = false;
-    for (int s = 0; s < n_subs() && !need; ++s) need = (sub_x_[s] - sub_x_built_[s]).squaredNorm() > limit2;
-    if (!need && !walls_moved_past_skin()) return;
-  }
-  rebuild_neighbours();
+  for (int k = 0; k < n_walls() && !moved; ++k) moved = (walls_[k].displacement - wall_disp_built_[k]).squaredNorm() > limit2;
+  if (moved) rebuild_neighbours();
 }
 
 void World::update_neighbours_team(bool moved, std::exception_ptr& error) {
@@ -401,12 +395,10 @@ void World::update_neighbours_team(bool moved, std::exception_ptr& error) {
   {
     bool any = false;
     for (char m : moved_by_thread_) any = any || m;
-    if (any || walls_moved_past_skin()) {
-      try {
-        rebuild_neighbours();
-      } catch (...) {
-        error = std::current_exception();
-      }
+    try {
+      update_neighbours(any);
+    } catch (...) {
+      error = std::current_exception();
     }
   }
 }
@@ -670,7 +662,7 @@ void World::step() {
     if (error) std::rethrow_exception(error);
   } else {
     kick_and_drift(false);
-    update_neighbours();
+    update_neighbours(subs_moved_past_skin(0, n_subs()));  // one flat pass, stopping at the first
     add_gravity();
     pair_forces();
     wall_forces();

@@ -172,10 +172,10 @@ class World {
   // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside step()'s team
   // each thread takes its share; called outside a team (finalize, one thread) they run whole.
   void step_team(std::exception_ptr& error);  // the step's phases, run by every thread of the team
-  bool kick_and_drift(bool check_skin);       // shared, per body: half kick, then drift (no barrier)
-  void update_neighbours();
-  void update_neighbours_team(bool moved, std::exception_ptr& error);  // one thread rebuilds
-  bool walls_moved_past_skin() const;
+  bool kick_and_drift(bool check_skin);       // shared, per body: half kick, drift, skin test if asked (no barrier)
+  bool subs_moved_past_skin(int s0, int s1) const;  // a sub-sphere in [s0, s1) moved > skin/2 since the build
+  void update_neighbours(bool moved);         // rebuild if a sub-sphere (`moved`) or a wall moved past skin/2
+  void update_neighbours_team(bool moved, std::exception_ptr& error);  // one thread decides and rebuilds
   void rebuild_neighbours();
   void index_body_pairs();                    // several threads: each body's pairs, for gather_forces
   void sort_storage();

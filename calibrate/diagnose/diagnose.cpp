@@ -186,6 +186,7 @@ struct Space {
   std::vector<std::vector<bool>> reach;
   Eigen::VectorXd lo, hi, x0;
   int dims() const { return m + static_cast<int>(effects.size()); }
+  bool pinned(Eigen::Index c) const { return lo[c] == hi[c]; }  ///< a switch: its column never moves
   double off(size_t j) const { return effects[j].is_switch() ? 0.0 : effects[j].off; }
   std::string model() const {
     std::map<std::string, double> names;  // ordered as PointRunner::eval names a point's model
@@ -233,7 +234,7 @@ AffineSurface affine_of(const std::vector<Point>& pts, const Space& sp) {
 Eigen::VectorXd held_out_variance(const EvaluationLedger& ledger, const AffineSurface& f, const Space& sp) {
   Eigen::MatrixXd J = f.J;
   for (Eigen::Index c = 0; c < J.cols(); ++c) {
-    if (sp.lo[c] == sp.hi[c]) J.col(c).setZero();
+    if (sp.pinned(c)) J.col(c).setZero();
   }
   const Eigen::MatrixXd cov = least_squares_covariance(J, ledger.weights());
   Eigen::VectorXd var = Eigen::VectorXd::Zero(J.rows());
@@ -282,14 +283,15 @@ std::vector<Point> effect_points(const std::vector<Point>& pts, const std::strin
 
 /// The free parameters (not pinned: a switch is) in which the points do not vary.
 std::vector<Eigen::Index> unvaried_free(const std::vector<Point>& pts, const Space& sp) {
+  std::vector<Eigen::VectorXd> xs;
+  for (const Point& p : pts) xs.push_back(x_of(p, sp));
   std::vector<Eigen::Index> out;
   for (Eigen::Index c = 0; c < sp.dims(); ++c) {
-    if (sp.lo[c] == sp.hi[c]) continue;
+    if (sp.pinned(c)) continue;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const Point& p : pts) {
-      const double v = x_of(p, sp)[c];
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
+    for (const Eigen::VectorXd& x : xs) {
+      lo = std::min(lo, x[c]);
+      hi = std::max(hi, x[c]);
     }
     if (!(hi - lo > 1e-9 * (sp.hi[c] - sp.lo[c]))) out.push_back(c);
   }
@@ -301,7 +303,7 @@ std::vector<Eigen::Index> unvaried_free(const std::vector<Point>& pts, const Spa
 bool spans_free(const std::vector<Point>& pts, const Space& sp) {
   std::vector<Eigen::Index> free;
   for (Eigen::Index c = 0; c < sp.dims(); ++c) {
-    if (sp.lo[c] < sp.hi[c]) free.push_back(c);
+    if (!sp.pinned(c)) free.push_back(c);
   }
   const auto nf = static_cast<Eigen::Index>(free.size());
   if (static_cast<Eigen::Index>(pts.size()) < nf + 1) return false;
@@ -332,7 +334,7 @@ AffineSurface model_surface(const std::vector<Point>& pts, const Space& sp, cons
   AffineSurface f = affine_of(own, sp);
   const Eigen::VectorXd x0 = x_of(own.front(), sp);
   for (Eigen::Index c = 0; c < sp.dims(); ++c) {
-    if (sp.lo[c] < sp.hi[c]) continue;
+    if (!sp.pinned(c)) continue;
     f.a += f.J.col(c) * x0[c];
     f.J.col(c).setZero();
   }
@@ -599,7 +601,7 @@ DiagnosisResult run_diagnosis(const DiagnoseSettings& s, const MeasuredDataSet& 
       const Eigen::MatrixXd cov = least_squares_covariance(f.J, ledger.weights());
       bool small = true;
       for (Eigen::Index c = 0; c < sp.dims(); ++c) {
-        if (sp.lo[c] == sp.hi[c]) continue;
+        if (sp.pinned(c)) continue;
         small = small && std::abs(dx[c]) < 0.25 * std::sqrt(std::max(0.0, cov(c, c)));
       }
       if (small) break;
