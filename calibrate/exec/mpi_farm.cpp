@@ -69,6 +69,14 @@ void maybe_die_for_test(int rank) {
 }  // namespace
 
 MpiSession::MpiSession() {
+  // Open MPI begins MPI_Finalize with a fence over every rank of the job. After a worker has
+  // died (mpirun --enable-recovery) that fence can wait for it forever: rank 0 and the live
+  // workers were seen blocked in it with the results already written (tests/mpi, DeadWorker,
+  // in one of two runs beside a busy core). The farm needs no such barrier: rank 0 stops only
+  // after every answer it waits for has come, and each rank completes or cancels its own sends
+  // before it finalizes (drain_sends). So the fence is skipped, unless the user set the
+  // parameter; other MPI libraries ignore the variable.
+  setenv("OMPI_MCA_async_mpi_finalize", "1", 0);
   int provided = 0;
   if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS) {
     throw std::runtime_error("MPI_Init_thread failed");
