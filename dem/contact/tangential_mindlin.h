@@ -19,6 +19,9 @@ namespace demcal::dem {
 
 DEMCAL_KERNEL Vec3 tangential_mindlin(double G_star, double beta, double mu_s, double F_n_elastic,
                                const ContactGeometry& g, Vec3& delta_t, double dt) {
+  // Read before delta_t is written: the compiler cannot tell delta_t from g's members, so
+  // here it reuses the normal kernel's sqrt(R* δ) instead of taking the root again.
+  const double S_t = 8.0 * G_star * std::sqrt(g.R_star * g.delta);  // paper Eq. 13
   const Vec3 v_t = g.v_rel - g.v_rel.dot(g.n) * g.n;
   // Turn the stored elongation into the current tangent plane, keeping its length.
   const double len0 = delta_t.norm();
@@ -29,7 +32,6 @@ DEMCAL_KERNEL Vec3 tangential_mindlin(double G_star, double beta, double mu_s, d
   }
   delta_t += v_t * dt;
 
-  const double S_t = 8.0 * G_star * std::sqrt(g.R_star * g.delta);  // paper Eq. 13
   const double gamma_t = edem_damping_coefficient(beta, S_t, g.m_star);
   const Vec3 F_damp = -gamma_t * v_t;
   Vec3 F_t = -S_t * delta_t + F_damp;
