@@ -56,6 +56,7 @@ int World::add_body(const BodyDef& b) {
   x_.push_back(b.position);
   v_.push_back(b.velocity);
   q_.push_back(b.orientation.normalized());
+  R_.push_back(q_.back().toRotationMatrix());
   m_.push_back(b.mass);
   inv_m_.push_back(1.0 / b.mass);
   I_.push_back(b.inertia);
@@ -77,7 +78,7 @@ int World::add_body(const BodyDef& b) {
   body_slot_.push_back(id);
   body_id_.push_back(id);
   // Angular momentum from ω: L = R I Rᵀ ω.
-  const Eigen::Matrix3d R = q_[id].toRotationMatrix();
+  const Eigen::Matrix3d& R = R_[id];
   L_.push_back(R * b.inertia.cwiseProduct(R.transpose() * b.omega));
   w_.push_back(b.omega);
   return id;
@@ -85,13 +86,13 @@ int World::add_body(const BodyDef& b) {
 
 void World::set_omega(int id, const Vec3& w) {
   const int b = body_slot_[id];
-  const Eigen::Matrix3d R = q_[b].toRotationMatrix();
+  const Eigen::Matrix3d& R = R_[b];
   L_[b] = R * I_[b].cwiseProduct(R.transpose() * w);
   w_[b] = w;
 }
 
 void World::update_omega_rigid(int b) {
-  const Eigen::Matrix3d R = q_[b].toRotationMatrix();
+  const Eigen::Matrix3d& R = R_[b];
   w_[b] = R * inv_I_[b].cwiseProduct(R.transpose() * L_[b]);
 }
 
@@ -138,7 +139,8 @@ void World::rotate_body(int b) {
   Vec3 w_half = w_[b];
   for (int pass = 0; pass < 2; ++pass) w_half = omega_at(rotated(q0, w_half, 0.5 * dt_));
   q_[b] = rotated(q0, w_half, dt_);
-  w_[b] = omega_at(q_[b]);
+  R_[b] = q_[b].toRotationMatrix();  // once per step: the drift, both half kicks and the next step's first read it
+  update_omega_rigid(b);
 }
 
 void World::compute_time_step() {
@@ -262,7 +264,7 @@ bool World::kick_and_drift(bool check_skin) {
       sub_x_[sub_begin_[b]] = x_[b];
     } else {
       rotate_body(b);
-      const Eigen::Matrix3d R = q_[b].toRotationMatrix();
+      const Eigen::Matrix3d& R = R_[b];
       for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
     }
     moved = moved || (check_skin && subs_moved_past_skin(sub_begin_[b], sub_begin_[b + 1]));
@@ -334,6 +336,7 @@ void World::sort_storage() {
   }
   for (std::vector<Vec3>* v : {&x_, &v_, &w_, &L_, &f_, &tau_, &I_, &inv_I_}) permute(*v, t.body_order, t.vec3);
   permute(q_, t.body_order, t.quat);
+  permute(R_, t.body_order, t.mat3);
   for (std::vector<double>* v : {&m_, &inv_m_, &inv_I_min_, &I_mean_}) permute(*v, t.body_order, t.real);
   permute(species_, t.body_order, t.integer);
   permute(body_id_, t.body_order, t.integer);

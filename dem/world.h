@@ -217,6 +217,7 @@ class World {
   // Body state (hot).
   std::vector<Vec3> x_, v_, w_, L_, f_, tau_;
   std::vector<Quat> q_;
+  std::vector<Eigen::Matrix3d> R_;  // q_'s rotation matrix, set wherever q_ is (add, drift, sort)
   std::vector<double> m_, inv_m_;
   std::vector<Vec3> I_, inv_I_;  // principal moments and inverses
   std::vector<double> inv_I_min_, I_mean_;
@@ -259,6 +260,7 @@ class World {
     std::vector<int> body_order, sub_order, sub_new;  // new slot → old slot; old sub slot → new
     std::vector<Vec3> vec3;
     std::vector<Quat> quat;
+    std::vector<Eigen::Matrix3d> mat3;
     std::vector<double> real;
     std::vector<int> integer;
     std::vector<char> flag;
