@@ -51,10 +51,17 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
   }
   for (int c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
   {
-    // Fill cells in index order, so each cell lists its spheres ascending.
+    // Fill cells in index order, so each cell lists its spheres ascending; a copy of each
+    // sphere's centre, radius and body in that cell order lets the pair test below read
+    // contiguous memory.
     std::vector<int>& cursor = cursor_;
     cursor.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (int i = 0; i < n; ++i) cell_items_[cursor[cell_of_[i]]++] = i;
+    item_.resize(n);
+    for (int a = 0; a < n; ++a) {
+      const int i = cell_items_[a];
+      item_[a] = {pos[i].x(), pos[i].y(), pos[i].z(), radius[i], body[i], i};
+    }
   }
 
   // Half stencil: each cell against itself and its 13 "forward" neighbours, so every pair of
@@ -62,10 +69,17 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
   static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
                                           {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
                                           {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
-  auto test = [&](int i, int j) {
-    if (body[j] == body[i]) return;
-    const double cut = radius[i] + radius[j] + skin;
-    if ((pos[i] - pos[j]).squaredNorm() < cut * cut) out.emplace_back(std::min(i, j), std::max(i, j));
+  const Item* items = item_.data();
+  // Item a against items [b0, b1): different bodies closer than r_a + r_b + skin.
+  auto test_range = [&](int a, int b0, int b1) {
+    const Item& p = items[a];
+    for (int b = b0; b < b1; ++b) {
+      const Item& q = items[b];
+      if (q.body == p.body) continue;
+      const double cut = p.r + q.r + skin;
+      const double dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
+      if (dx * dx + dy * dy + dz * dz < cut * cut) out.emplace_back(std::min(p.id, q.id), std::max(p.id, q.id));
+    }
   };
   for (int cz = 0; cz < nz; ++cz) {
     for (int cy = 0; cy < ny; ++cy) {
@@ -73,17 +87,14 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
         const int c = (cz * ny + cy) * nx + cx;
         const int a0 = cell_start_[c], a1 = cell_start_[c + 1];
         if (a0 == a1) continue;
-        for (int a = a0; a < a1; ++a) {
-          for (int b = a + 1; b < a1; ++b) test(cell_items_[a], cell_items_[b]);
-        }
+        for (int a = a0; a < a1; ++a) test_range(a, a + 1, a1);
         for (const auto& o : kForward) {
           const int x = cx + o[0], y = cy + o[1], z = cz + o[2];
           if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
           const int c2 = (z * ny + y) * nx + x;
           const int b0 = cell_start_[c2], b1 = cell_start_[c2 + 1];
-          for (int a = a0; a < a1; ++a) {
-            for (int b = b0; b < b1; ++b) test(cell_items_[a], cell_items_[b]);
-          }
+          if (b0 == b1) continue;
+          for (int a = a0; a < a1; ++a) test_range(a, b0, b1);
         }
       }
     }

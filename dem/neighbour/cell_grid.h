@@ -26,6 +26,11 @@ class CellGrid {
  private:
   std::vector<int> cell_of_, cell_start_, cell_items_;
   std::vector<int> cursor_;  // fill position per cell
+  struct Item {              // a sphere in cell order: centre, radius, body, index
+    double x, y, z, r;
+    int body, id;
+  };
+  std::vector<Item> item_;
 };
 
 /// All-pairs reference for tests only.
