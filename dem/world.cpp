@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <new>
 #include <sstream>
 
 #include "dem/contact/model.h"
@@ -383,33 +384,55 @@ void World::sort_storage() {
   permute(pair_hist_, t.integer, t.hist);
 }
 
-void World::update_neighbours(bool moved) {
+bool World::walls_moved_past_skin() const {
   const double limit2 = 0.25 * skin_ * skin_;
-  for (int k = 0; k < n_walls() && !moved; ++k) moved = (walls_[k].displacement - wall_disp_built_[k]).squaredNorm() > limit2;
-  if (moved) rebuild_neighbours();
+  for (int k = 0; k < n_walls(); ++k) {
+    if ((walls_[k].displacement - wall_disp_built_[k]).squaredNorm() > limit2) return true;
+  }
+  return false;
+}
+
+void World::update_neighbours(bool moved) {
+  if (moved || walls_moved_past_skin()) rebuild_neighbours();
 }
 
 void World::update_neighbours_team(bool moved, std::exception_ptr& error) {
-  // Every thread has checked its own bodies' sub-spheres (`moved`); one rebuilds while the
-  // others wait.
-  moved_by_thread_[static_cast<size_t>(omp_get_thread_num())] = moved ? 1 : 0;
+  // Every thread has checked its own bodies' sub-spheres (`moved`) and checks the walls before
+  // the barrier (the rebuild's first single resets their reference); after it all read the
+  // same slots, so all rebuild together or none does.
+  moved_by_thread_[static_cast<size_t>(omp_get_thread_num())] = moved || walls_moved_past_skin() ? 1 : 0;
 #pragma omp barrier
-#pragma omp single
-  {
-    bool any = false;
-    for (char m : moved_by_thread_) any = any || m;
-    try {
-      update_neighbours(any);
-    } catch (...) {
-      error = std::current_exception();
-    }
+  bool any = false;
+  for (char m : moved_by_thread_) any = any || m;
+  if (!any) return;
+  try {
+    rebuild_neighbours();
+  } catch (...) {  // thrown on every thread (rebuild_neighbours), so every thread leaves the step
+#pragma omp critical(demcal_rebuild_error)
+    if (!error) error = std::current_exception();
   }
 }
 
 void World::rebuild_neighbours() {
+  // Every thread of the step's team, or one thread alone (the OpenMP constructs then bind to a
+  // team of one): the re-sort, the merge of the histories and the per-body index on one thread,
+  // the wall masks, the cell search and the pair constants shared out. Nothing depends on the
+  // thread count: the same list, histories and constants. Out of memory, every thread throws
+  // std::bad_alloc (a thread may not leave the others at a barrier).
   const int n = n_subs();
-  if (def_.sort_interval > 0 && (sorts_ == 0 || steps_ - sorted_at_step_ >= def_.sort_interval)) sort_storage();
+#pragma omp single
+  {
+    try {
+      if (def_.sort_interval > 0 && (sorts_ == 0 || steps_ - sorted_at_step_ >= def_.sort_interval)) sort_storage();
+      for (int k = 0; k < n_walls(); ++k) wall_disp_built_[k] = walls_[k].displacement;
+      rebuild_failed_ = false;
+    } catch (...) {
+      rebuild_failed_ = true;
+    }
+  }
+  if (rebuild_failed_) throw std::bad_alloc();
   // Walls a sub-sphere may reach before the next build (it and the wall each move < skin/2).
+#pragma omp for schedule(static)
   for (int s = 0; s < n; ++s) {
     std::uint32_t near = 0;
     for (int k = 0; k < n_walls(); ++k) {
@@ -418,35 +441,45 @@ void World::rebuild_neighbours() {
     }
     wall_near_[s] = near;
   }
-  for (int k = 0; k < n_walls(); ++k) wall_disp_built_[k] = walls_[k].displacement;
   grid_.find_pairs(sub_x_, sub_r_, sub_body_, skin_, candidates_);
-  // Merge: both lists are sorted by (i, j); histories of surviving pairs carry over.
-  touch_scratch_.clear();
-  hist_scratch_.clear();
-  size_t k = 0;
-  for (const auto& ij : candidates_) {
-    while (k < pair_ij_.size() && pair_ij_[k] < ij) ++k;
-    const bool kept = k < pair_ij_.size() && pair_ij_[k] == ij;
-    touch_scratch_.push_back(kept ? pair_touch_[k] : 0);
-    hist_scratch_.push_back(kept ? pair_hist_[k] : ContactHistory{});
+#pragma omp single
+  {
+    try {
+      // Merge: both lists are sorted by (i, j); histories of surviving pairs carry over.
+      touch_scratch_.clear();
+      hist_scratch_.clear();
+      size_t k = 0;
+      for (const auto& ij : candidates_) {
+        while (k < pair_ij_.size() && pair_ij_[k] < ij) ++k;
+        const bool kept = k < pair_ij_.size() && pair_ij_[k] == ij;
+        touch_scratch_.push_back(kept ? pair_touch_[k] : 0);
+        hist_scratch_.push_back(kept ? pair_hist_[k] : ContactHistory{});
+      }
+      pair_ij_.swap(candidates_);
+      pair_touch_.swap(touch_scratch_);
+      pair_hist_.swap(hist_scratch_);
+      pair_star_.resize(pair_ij_.size());
+      if (def_.threads > 1) {
+        pair_result_.resize(pair_ij_.size());
+        index_body_pairs();
+      }
+      sub_x_built_ = sub_x_;
+      ++rebuilds_;
+      rebuild_failed_ = false;
+    } catch (...) {
+      rebuild_failed_ = true;
+    }
   }
-  pair_ij_.swap(candidates_);
-  pair_touch_.swap(touch_scratch_);
-  pair_hist_.swap(hist_scratch_);
+  if (rebuild_failed_) throw std::bad_alloc();
   // A pair's effective radius and mass are constants of the pair: two divisions once per
   // build instead of once per touching step.
-  pair_star_.resize(pair_ij_.size());
-  for (size_t p = 0; p < pair_ij_.size(); ++p) {
+  const int np = static_cast<int>(pair_ij_.size());
+#pragma omp for schedule(static)
+  for (int p = 0; p < np; ++p) {
     const auto [i, j] = pair_ij_[p];
     const double mi = m_[sub_body_[i]], mj = m_[sub_body_[j]];
     pair_star_[p] = {sub_r_[i] * sub_r_[j] / (sub_r_[i] + sub_r_[j]), mi * mj / (mi + mj)};
   }
-  if (def_.threads > 1) {
-    pair_result_.resize(pair_ij_.size());
-    index_body_pairs();
-  }
-  sub_x_built_ = sub_x_;
-  ++rebuilds_;
 }
 
 void World::index_body_pairs() {

@@ -175,7 +175,8 @@ class World {
   bool kick_and_drift(bool check_skin);       // shared, per body: half kick, drift, skin test if asked (no barrier)
   bool subs_moved_past_skin(int s0, int s1) const;  // a sub-sphere in [s0, s1) moved > skin/2 since the build
   void update_neighbours(bool moved);         // rebuild if a sub-sphere (`moved`) or a wall moved past skin/2
-  void update_neighbours_team(bool moved, std::exception_ptr& error);  // one thread decides and rebuilds
+  bool walls_moved_past_skin() const;         // a wall moved > skin/2 since the last build
+  void update_neighbours_team(bool moved, std::exception_ptr& error);  // the team decides and rebuilds together
   void rebuild_neighbours();
   void index_body_pairs();                    // several threads: each body's pairs, for gather_forces
   void sort_storage();
@@ -242,6 +243,7 @@ class World {
   std::vector<PairResult> pair_result_;  // written only when threads > 1 (see pair_forces)
   std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
+  bool rebuild_failed_ = false;           // a shared part of the rebuild ran out of memory
   CellGrid grid_;
   std::vector<ContactHistory> wall_hist_;  // n_subs × n_walls
   std::vector<Vec3> wall_force_, wall_torque_;  // per sub-sphere, summed over walls

@@ -1,17 +1,27 @@
 #include "dem/neighbour/cell_grid.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <new>
 
 namespace demcal::dem {
 
-void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double>& radius,
-                          const std::vector<int>& body, double skin,
-                          std::vector<std::pair<int, int>>& out) {
-  out.clear();
+namespace {
+
+// Half stencil: each cell against itself and its 13 "forward" neighbours, so every pair of
+// cells is visited once; the list is sorted afterwards to fix the contact order.
+constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
+                                 {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+                                 {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+
+}  // namespace
+
+void CellGrid::bin(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<int>& body,
+                   double skin) {
   const int n = static_cast<int>(pos.size());
-  if (n < 2) return;
   Vec3 lo = pos[0], hi = pos[0];
   double r_max = 0;
   for (int i = 0; i < n; ++i) {
@@ -31,7 +41,10 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
     h *= 1.25;
     d = dims(h);
   }
-  const int nx = static_cast<int>(d.x()), ny = static_cast<int>(d.y()), nz = static_cast<int>(d.z());
+  nx_ = static_cast<int>(d.x());
+  ny_ = static_cast<int>(d.y());
+  nz_ = static_cast<int>(d.z());
+  const int nx = nx_, ny = ny_, nz = nz_;
   const int n_cells = nx * ny * nz;
   const double inv_h = 1.0 / h;
 
@@ -50,25 +63,21 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
     ++cell_start_[cell_of_[i] + 1];
   }
   for (int c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  {
-    // Fill cells in index order, so each cell lists its spheres ascending; a copy of each
-    // sphere's centre, radius and body in that cell order lets the pair test below read
-    // contiguous memory.
-    std::vector<int>& cursor = cursor_;
-    cursor.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) cell_items_[cursor[cell_of_[i]]++] = i;
-    item_.resize(n);
-    for (int a = 0; a < n; ++a) {
-      const int i = cell_items_[a];
-      item_[a] = {pos[i].x(), pos[i].y(), pos[i].z(), radius[i], body[i], i};
-    }
+  // Fill cells in index order, so each cell lists its spheres ascending; a copy of each
+  // sphere's centre, radius and body in that cell order lets the pair test read contiguous
+  // memory.
+  cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < n; ++i) cell_items_[cursor_[cell_of_[i]]++] = i;
+  item_.resize(n);
+  for (int a = 0; a < n; ++a) {
+    const int i = cell_items_[a];
+    item_[a] = {pos[i].x(), pos[i].y(), pos[i].z(), radius[i], body[i], i};
   }
+}
 
-  // Half stencil: each cell against itself and its 13 "forward" neighbours, so every pair of
-  // cells is visited once; the list is sorted afterwards to fix the contact order.
-  static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
-                                          {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
-                                          {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+void CellGrid::search_cell(int c, double skin, std::vector<std::pair<int, int>>& out) const {
+  const int a0 = cell_start_[c], a1 = cell_start_[c + 1];
+  if (a0 == a1) return;
   const Item* items = item_.data();
   // Item a against items [b0, b1): different bodies closer than r_a + r_b + skin.
   auto test_range = [&](int a, int b0, int b1) {
@@ -81,25 +90,81 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
       if (dx * dx + dy * dy + dz * dz < cut * cut) out.emplace_back(std::min(p.id, q.id), std::max(p.id, q.id));
     }
   };
-  for (int cz = 0; cz < nz; ++cz) {
-    for (int cy = 0; cy < ny; ++cy) {
-      for (int cx = 0; cx < nx; ++cx) {
-        const int c = (cz * ny + cy) * nx + cx;
-        const int a0 = cell_start_[c], a1 = cell_start_[c + 1];
-        if (a0 == a1) continue;
-        for (int a = a0; a < a1; ++a) test_range(a, a + 1, a1);
-        for (const auto& o : kForward) {
-          const int x = cx + o[0], y = cy + o[1], z = cz + o[2];
-          if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
-          const int c2 = (z * ny + y) * nx + x;
-          const int b0 = cell_start_[c2], b1 = cell_start_[c2 + 1];
-          if (b0 == b1) continue;
-          for (int a = a0; a < a1; ++a) test_range(a, b0, b1);
+  const int cx = c % nx_, cy = (c / nx_) % ny_, cz = c / (nx_ * ny_);
+  for (int a = a0; a < a1; ++a) test_range(a, a + 1, a1);
+  for (const auto& o : kForward) {
+    const int x = cx + o[0], y = cy + o[1], z = cz + o[2];
+    if (x < 0 || x >= nx_ || y < 0 || y >= ny_ || z >= nz_) continue;
+    const int c2 = (z * ny_ + y) * nx_ + x;
+    const int b0 = cell_start_[c2], b1 = cell_start_[c2 + 1];
+    if (b0 == b1) continue;
+    for (int a = a0; a < a1; ++a) test_range(a, b0, b1);
+  }
+}
+
+void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double>& radius,
+                          const std::vector<int>& body, double skin,
+                          std::vector<std::pair<int, int>>& out) {
+  // Every thread of a team calls this (outside a parallel region the constructs bind to a team
+  // of one): one thread bins, the cells are shared out, each thread sorts what it found, and
+  // one merges the sorted lists. The pairs are unique, so the result is the same sorted list
+  // for any number of threads.
+  const int n = static_cast<int>(pos.size());
+  if (n < 2) {
+#pragma omp single
+    out.clear();
+    return;
+  }
+#pragma omp single
+  {
+    try {
+      bin(pos, radius, body, skin);
+      found_.resize(static_cast<size_t>(omp_get_num_threads()));
+      failed_ = false;
+      search_failed_ = false;
+    } catch (...) {  // out of memory: every thread skips the search, the caller is told
+      failed_ = true;
+    }
+  }
+  std::vector<std::pair<int, int>>* mine = failed_ ? nullptr : &found_[static_cast<size_t>(omp_get_thread_num())];
+  if (mine) mine->clear();
+  const int n_cells = nx_ * ny_ * nz_;
+  bool failed = false;
+#pragma omp for schedule(dynamic, 32) nowait
+  for (int c = 0; c < n_cells; ++c) {
+    if (!mine || failed) continue;
+    try {
+      search_cell(c, skin, *mine);
+    } catch (...) {
+      failed = true;
+    }
+  }
+  if (mine && !failed) std::sort(mine->begin(), mine->end());
+  if (failed) {
+#pragma omp atomic write
+    search_failed_ = true;
+  }
+#pragma omp barrier
+#pragma omp single
+  {
+    out.clear();
+    if (!failed_ && !search_failed_) {
+      try {
+        if (found_.size() == 1) {
+          out.swap(found_[0]);
+        } else {
+          for (const auto& part : found_) {
+            merged_.resize(out.size() + part.size());
+            std::merge(out.begin(), out.end(), part.begin(), part.end(), merged_.begin());
+            out.swap(merged_);
+          }
         }
+      } catch (...) {
+        failed_ = true;
       }
     }
   }
-  std::sort(out.begin(), out.end());
+  if (failed_ || search_failed_) throw std::bad_alloc();
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& pos,

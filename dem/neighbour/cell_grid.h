@@ -6,8 +6,8 @@
 // different bodies whose centres are closer than r_i + r_j + skin, found with a half stencil
 // (each pair of neighbouring cells once); they come out sorted by (i, j), which fixes the
 // contact order for determinism. Cost O(N) per build for a bounded
-// number of spheres per cell; the cell count is capped so a few far-flung spheres cannot blow
-// up memory (the cells then grow).
+// number of spheres per cell, the cells shared out among a team's threads; the cell count is
+// capped so a few far-flung spheres cannot blow up memory (the cells then grow).
 #pragma once
 
 #include <utility>
@@ -19,11 +19,18 @@ namespace demcal::dem {
 
 class CellGrid {
  public:
+  /// Called by every thread of a team, or outside a parallel region by one; returns on every
+  /// thread with `out` (shared) filled. Throws std::bad_alloc on every thread when out of memory.
   void find_pairs(const std::vector<Vec3>& pos, const std::vector<double>& radius,
                   const std::vector<int>& body, double skin,
                   std::vector<std::pair<int, int>>& out);
 
  private:
+  void bin(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<int>& body,
+           double skin);  // the grid, the counting sort and the cell-ordered copy
+  void search_cell(int c, double skin, std::vector<std::pair<int, int>>& out) const;
+
+  int nx_ = 0, ny_ = 0, nz_ = 0;
   std::vector<int> cell_of_, cell_start_, cell_items_;
   std::vector<int> cursor_;  // fill position per cell
   struct Item {              // a sphere in cell order: centre, radius, body, index
@@ -31,6 +38,10 @@ class CellGrid {
     int body, id;
   };
   std::vector<Item> item_;
+  std::vector<std::vector<std::pair<int, int>>> found_;  // per thread, sorted before the merge
+  std::vector<std::pair<int, int>> merged_;
+  bool failed_ = false;         // out of memory binning or merging: every thread throws std::bad_alloc
+  bool search_failed_ = false;  // ... or in a thread's search (written atomically)
 };
 
 /// All-pairs reference for tests only.
