@@ -1,26 +1,40 @@
 // The cell grid finds exactly the pairs the all-pairs reference finds, in (i, j) order.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "dem/neighbour/cell_grid.h"
 #include "dem/random.h"
 
 namespace demcal::dem {
 namespace {
 
-TEST(CellGrid, MatchesBruteForce) {
-  Rng rng(42);
+struct Spheres {
   std::vector<Vec3> pos;
   std::vector<double> radius;
   std::vector<int> body;
-  for (int i = 0; i < 1500; ++i) {
-    pos.emplace_back(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(0, 0.03));
-    radius.push_back(rng.uniform(0.001, 0.004));
-    body.push_back(i / 3);  // triples share a body: no pairs inside one
+};
+
+/// n spheres in a layer 0.03 m deep of the same density for every n (1,500 in 0.1 m × 0.1 m).
+Spheres random_spheres(int n = 1500) {
+  Rng rng(42);
+  Spheres s;
+  const double half = 0.05 * std::sqrt(n / 1500.0);
+  for (int i = 0; i < n; ++i) {
+    s.pos.emplace_back(rng.uniform(-half, half), rng.uniform(-half, half), rng.uniform(0, 0.03));
+    s.radius.push_back(rng.uniform(0.001, 0.004));
+    s.body.push_back(i / 3);  // triples share a body: no pairs inside one
   }
   // A few far-flung spheres force the cell-count cap.
-  pos.emplace_back(5.0, 5.0, 5.0);
-  radius.push_back(0.002);
-  body.push_back(100000);
+  s.pos.emplace_back(5.0, 5.0, 5.0);
+  s.radius.push_back(0.002);
+  s.body.push_back(100000);
+  return s;
+}
+
+TEST(CellGrid, MatchesBruteForce) {
+  const Spheres sp = random_spheres();
+  const auto& [pos, radius, body] = sp;
   for (double skin : {0.0, 0.001}) {
     CellGrid grid;
     std::vector<std::pair<int, int>> got;
@@ -28,6 +42,24 @@ TEST(CellGrid, MatchesBruteForce) {
     const auto want = brute_force_pairs(pos, radius, body, skin);
     EXPECT_EQ(got, want) << "skin " << skin;
     EXPECT_GT(want.size(), 100u);
+  }
+}
+
+// Called by every thread of a team (as the step's neighbour rebuild does), the search shares
+// the cells out and merges what each thread found: the same sorted list as the brute force, at
+// every team size, twice in a row (the per-thread lists are reused). Enough spheres that every
+// thread gets cells before the others have taken them all.
+TEST(CellGrid, ATeamFindsTheSameSortedList) {
+  const Spheres sp = random_spheres(20000);
+  const auto want = brute_force_pairs(sp.pos, sp.radius, sp.body, 0.001);
+  for (int threads : {1, 2, 3, 4}) {
+    CellGrid grid;
+    std::vector<std::pair<int, int>> got;
+    for (int round = 0; round < 2; ++round) {
+#pragma omp parallel num_threads(threads)
+      grid.find_pairs(sp.pos, sp.radius, sp.body, 0.001, got);
+      EXPECT_EQ(got, want) << threads << " threads, round " << round;
+    }
   }
 }
 
