@@ -21,7 +21,8 @@
 // Step pipeline (World::step): walls move → per body, half kick and drift (position,
 // orientation, sub-sphere positions) → neighbour list update if any sub-sphere moved more than
 // skin/2 → pair contacts → wall contacts → sum onto bodies (+ gravity) → half kick. With
-// several threads one OpenMP team runs the whole step, every phase shared out but the rebuild.
+// several threads one OpenMP team runs the whole step, every phase shared out (in a rebuild the
+// re-sort, the history merge and the per-body index run on one thread).
 #pragma once
 
 #include <atomic>
@@ -177,7 +178,7 @@ class World {
   void update_neighbours(bool moved);         // rebuild if a sub-sphere (`moved`) or a wall moved past skin/2
   bool walls_moved_past_skin() const;         // a wall moved > skin/2 since the last build
   void update_neighbours_team(bool moved, std::exception_ptr& error);  // the team decides and rebuilds together
-  void rebuild_neighbours();
+  void rebuild_neighbours();                  // shared: wall masks, cell search, pair constants
   void index_body_pairs();                    // several threads: each body's pairs, for gather_forces
   void sort_storage();
   void pair_forces();                         // shared, per pair (no barrier after it)
