@@ -5,7 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <new>
+
+#include "dem/team.h"
 
 namespace demcal::dem {
 
@@ -115,56 +116,44 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
     out.clear();
     return;
   }
-#pragma omp single
-  {
-    try {
-      bin(pos, radius, body, skin);
-      found_.resize(static_cast<size_t>(omp_get_num_threads()));
-      failed_ = false;
-      search_failed_ = false;
-    } catch (...) {  // out of memory: every thread skips the search, the caller is told
-      failed_ = true;
-    }
-  }
-  std::vector<std::pair<int, int>>* mine = failed_ ? nullptr : &found_[static_cast<size_t>(omp_get_thread_num())];
-  if (mine) mine->clear();
+  on_one_thread(failed_, [&] {
+    bin(pos, radius, body, skin);
+    found_.resize(static_cast<size_t>(omp_get_num_threads()));
+    search_failed_ = false;
+  });
+  std::vector<std::pair<int, int>>& mine = found_[static_cast<size_t>(omp_get_thread_num())];
+  mine.clear();
   const int n_cells = nx_ * ny_ * nz_;
   bool failed = false;
 #pragma omp for schedule(dynamic, 32) nowait
   for (int c = 0; c < n_cells; ++c) {
-    if (!mine || failed) continue;
+    if (failed) continue;
     try {
-      search_cell(c, skin, *mine);
-    } catch (...) {
+      search_cell(c, skin, mine);
+    } catch (...) {  // out of memory: this thread stops, and after the barrier every thread throws
       failed = true;
     }
   }
-  if (mine && !failed) std::sort(mine->begin(), mine->end());
   if (failed) {
 #pragma omp atomic write
     search_failed_ = true;
+  } else {
+    std::sort(mine.begin(), mine.end());
   }
 #pragma omp barrier
-#pragma omp single
-  {
+  if (search_failed_) throw std::bad_alloc();
+  on_one_thread(failed_, [&] {
     out.clear();
-    if (!failed_ && !search_failed_) {
-      try {
-        if (found_.size() == 1) {
-          out.swap(found_[0]);
-        } else {
-          for (const auto& part : found_) {
-            merged_.resize(out.size() + part.size());
-            std::merge(out.begin(), out.end(), part.begin(), part.end(), merged_.begin());
-            out.swap(merged_);
-          }
-        }
-      } catch (...) {
-        failed_ = true;
-      }
+    if (found_.size() == 1) {
+      out.swap(found_[0]);
+      return;
     }
-  }
-  if (failed_ || search_failed_) throw std::bad_alloc();
+    for (const auto& part : found_) {
+      merged_.resize(out.size() + part.size());
+      std::merge(out.begin(), out.end(), part.begin(), part.end(), merged_.begin());
+      out.swap(merged_);
+    }
+  });
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& pos,

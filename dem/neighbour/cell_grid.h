@@ -40,8 +40,8 @@ class CellGrid {
   std::vector<Item> item_;
   std::vector<std::vector<std::pair<int, int>>> found_;  // per thread, sorted before the merge
   std::vector<std::pair<int, int>> merged_;
-  bool failed_ = false;         // out of memory binning or merging: every thread throws std::bad_alloc
-  bool search_failed_ = false;  // ... or in a thread's search (written atomically)
+  bool failed_ = false;         // the binning or the merge ran out of memory (dem/team.h)
+  bool search_failed_ = false;  // a thread's search did (written atomically)
 };
 
 /// All-pairs reference for tests only.
