@@ -107,7 +107,7 @@ double lever_to_centre(bool sphere, double r, double delta, const Vec3& arm) {
 
 /// exp(t ω) q: rotation by angle |ω| t about ω̂, then q. For the small angles of a DEM step
 /// the half-angle sine and cosine come from their Taylor series (error < 1e-17 below 1e-2 rad).
-Quat rotated(const Quat& q, const Vec3& w, double t) {
+[[gnu::always_inline]] inline Quat rotated(const Quat& q, const Vec3& w, double t) {
   const double w2 = w.squaredNorm();
   if (w2 <= 0.0) return q;
   const double h2 = 0.25 * w2 * t * t;  // (angle/2)²
@@ -126,22 +126,32 @@ Quat rotated(const Quat& q, const Vec3& w, double t) {
 
 }  // namespace
 
-void World::rotate_body(int b) {
+void World::rotate_bodies(const int* b, int n) {
   // Implicit midpoint on the orientation with the half-kicked angular momentum L held fixed:
   // q_{n+1} = exp(dt ω(q_{n+1/2})) q_n, with ω(q) = R(q) I⁻¹ R(q)ᵀ L and q_{n+1/2} found by two
   // fixed-point passes from exp(dt/2 ω(q_n)) q_n. Second order and time-symmetric; L itself
   // changes only through torques, so a torque-free body keeps it to round-off
   // (verification: clump_free_rotation_*).
-  const Quat q0 = q_[b];
-  auto omega_at = [&](const Quat& q) {
-    const Eigen::Matrix3d R = q.toRotationMatrix();
-    return Vec3(R * inv_I_[b].cwiseProduct(R.transpose() * L_[b]));
-  };
-  Vec3 w_half = w_[b];
-  for (int pass = 0; pass < 2; ++pass) w_half = omega_at(rotated(q0, w_half, 0.5 * dt_));
-  q_[b] = rotated(q0, w_half, dt_);
-  R_[b] = q_[b].toRotationMatrix();  // once per step: the drift, both half kicks and the next step's first read it
-  update_omega_rigid(b);
+  //
+  // Up to kLanes bodies in lockstep: each stage is written once per body, one after another,
+  // so the bodies' chains of dependent square roots and divisions overlap in the core instead
+  // of waiting one after the other. Every body sees exactly rotate-one-body's operations.
+  Quat q0[kLanes], q[kLanes];
+  Vec3 w_half[kLanes];
+  Eigen::Matrix3d R[kLanes];
+  for (int k = 0; k < n; ++k) {
+    q0[k] = q_[b[k]];
+    w_half[k] = w_[b[k]];
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int k = 0; k < n; ++k) q[k] = rotated(q0[k], w_half[k], 0.5 * dt_);
+    for (int k = 0; k < n; ++k) R[k] = q[k].toRotationMatrix();
+    for (int k = 0; k < n; ++k) w_half[k] = R[k] * inv_I_[b[k]].cwiseProduct(R[k].transpose() * L_[b[k]]);
+  }
+  for (int k = 0; k < n; ++k) q_[b[k]] = rotated(q0[k], w_half[k], dt_);
+  // Once per step: the drift, both half kicks and the next step's first read R_.
+  for (int k = 0; k < n; ++k) R_[b[k]] = q_[b[k]].toRotationMatrix();
+  for (int k = 0; k < n; ++k) update_omega_rigid(b[k]);
 }
 
 void World::compute_time_step() {
@@ -255,21 +265,35 @@ bool World::kick_and_drift(bool check_skin) {
   // Each body alone: its half kick, then its drift (positions, orientation, sub-sphere
   // positions); walls move in step() before this. With `check_skin`, whether a sub-sphere of
   // this thread's bodies moved more than skin/2 since the last build. No barrier at the end.
+  // Clumps are turned kLanes at a time (rotate_bodies): a clump waits, kicked and moved, until
+  // the next ones join it or this thread's share of bodies ends.
   const int nb = n_bodies();
   bool moved = false;
+  int waiting[kLanes];
+  int n_waiting = 0;
+  auto place = [&](int b) {
+    const Eigen::Matrix3d& R = R_[b];
+    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
+    moved = moved || (check_skin && subs_moved_past_skin(sub_begin_[b], sub_begin_[b + 1]));
+  };
+  auto turn_waiting = [&] {
+    rotate_bodies(waiting, n_waiting);
+    for (int k = 0; k < n_waiting; ++k) place(waiting[k]);
+    n_waiting = 0;
+  };
 #pragma omp for schedule(static) nowait
   for (int b = 0; b < nb; ++b) {
     kick(b);
     x_[b] += dt_ * v_[b];
     if (single_sphere_[b]) {
       sub_x_[sub_begin_[b]] = x_[b];
+      moved = moved || (check_skin && subs_moved_past_skin(sub_begin_[b], sub_begin_[b + 1]));
     } else {
-      rotate_body(b);
-      const Eigen::Matrix3d& R = R_[b];
-      for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
+      waiting[n_waiting++] = b;
+      if (n_waiting == kLanes) turn_waiting();
     }
-    moved = moved || (check_skin && subs_moved_past_skin(sub_begin_[b], sub_begin_[b + 1]));
   }
+  if (n_waiting > 0) turn_waiting();
   return moved;
 }
 

@@ -207,7 +207,8 @@ class World {
     tau_[bj] += r.torque_j;
   }
   void add_wall_results();  // every sub-sphere's wall force and torque onto its body, in sub-sphere order
-  void rotate_body(int b);
+  static constexpr int kLanes = 4;           // clumps turned together in rotate_bodies
+  void rotate_bodies(const int* b, int n);    // n <= kLanes bodies' orientation updates in lockstep
   void compute_time_step();
 
   WorldDef def_;
