@@ -18,6 +18,27 @@ constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0}, 
                                  {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
                                  {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
 
+/// Sorts pairs (i, j), 0 <= i < j < n, by (i, j): a counting sort on i (one count per sphere,
+/// so linear in pairs + spheres), then each sphere's few partners by insertion. `scratch` and
+/// `start` keep their capacity between calls.
+void sort_pairs(std::vector<std::pair<int, int>>& pairs, int n, std::vector<std::pair<int, int>>& scratch,
+                std::vector<int>& start) {
+  start.assign(static_cast<size_t>(n) + 1, 0);
+  for (const auto& [i, j] : pairs) ++start[i + 1];
+  for (int i = 0; i < n; ++i) start[i + 1] += start[i];
+  scratch.resize(pairs.size());
+  for (const auto& pr : pairs) scratch[start[pr.first]++] = pr;  // start[i] ends at i's end
+  for (int i = 0, begin = 0; i < n; begin = start[i++]) {
+    for (int a = begin + 1; a < start[i]; ++a) {
+      const std::pair<int, int> v = scratch[a];
+      int b = a;
+      for (; b > begin && scratch[b - 1].second > v.second; --b) scratch[b] = scratch[b - 1];
+      scratch[b] = v;
+    }
+  }
+  pairs.swap(scratch);
+}
+
 }  // namespace
 
 void CellGrid::bin(const std::vector<Vec3>& pos, const std::vector<double>& radius, const std::vector<int>& body,
@@ -121,7 +142,8 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
     found_.resize(static_cast<size_t>(omp_get_num_threads()));
     search_failed_ = false;
   });
-  std::vector<std::pair<int, int>>& mine = found_[static_cast<size_t>(omp_get_thread_num())];
+  Found& f = found_[static_cast<size_t>(omp_get_thread_num())];
+  std::vector<std::pair<int, int>>& mine = f.pairs;
   mine.clear();
   const int n_cells = nx_ * ny_ * nz_;
   bool failed = false;
@@ -134,21 +156,27 @@ void CellGrid::find_pairs(const std::vector<Vec3>& pos, const std::vector<double
       failed = true;
     }
   }
+  if (!failed) {
+    try {
+      sort_pairs(mine, n, f.scratch, f.start);
+    } catch (...) {
+      failed = true;
+    }
+  }
   if (failed) {
 #pragma omp atomic write
     search_failed_ = true;
-  } else {
-    std::sort(mine.begin(), mine.end());
   }
 #pragma omp barrier
   if (search_failed_) throw std::bad_alloc();
   on_one_thread(failed_, [&] {
     out.clear();
     if (found_.size() == 1) {
-      out.swap(found_[0]);
+      out.swap(found_[0].pairs);
       return;
     }
-    for (const auto& part : found_) {
+    for (const Found& t : found_) {
+      const auto& part = t.pairs;
       merged_.resize(out.size() + part.size());
       std::merge(out.begin(), out.end(), part.begin(), part.end(), merged_.begin());
       out.swap(merged_);

@@ -38,7 +38,11 @@ class CellGrid {
     int body, id;
   };
   std::vector<Item> item_;
-  std::vector<std::vector<std::pair<int, int>>> found_;  // per thread, sorted before the merge
+  struct Found {  // one thread's pairs, sorted before the merge, and its counting sort's scratch
+    std::vector<std::pair<int, int>> pairs, scratch;
+    std::vector<int> start;
+  };
+  std::vector<Found> found_;  // per thread
   std::vector<std::pair<int, int>> merged_;
   bool failed_ = false;         // the binning or the merge ran out of memory (dem/team.h)
   bool search_failed_ = false;  // a thread's search did (written atomically)
