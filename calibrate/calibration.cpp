@@ -19,6 +19,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <map>
+#include <thread>
 
 #include "calibrate/methods/method.h"
 #include "calibrate/simulators/replay_simulator.h"
@@ -36,12 +40,155 @@ RunContext::RunContext(const CalibrationSettings& s, const MeasuredDataSet& d, S
                        const std::function<void(const CalibrationProgress&)>& progress)
     : settings(s), data(d), sim(simulator), z(z_from_confidence(s.confidence)), progress_(progress) {}
 
+struct RunContext::Shared {
+  struct Job {
+    const std::vector<EvalRequest>* batch = nullptr;  // waiting on this batch
+    std::string phase;
+    std::vector<Observation> result;
+    std::exception_ptr error;  // the merged call's, for every job in it
+    bool ready = false, running = true;
+    int requests = 0, simulations = 0;
+  };
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<Job> jobs;
+  std::map<std::thread::id, size_t> job_of;
+  bool flushing = false;
+};
+
+namespace {
+/// Did the simulator run this observation (rather than answer it from its cache)?
+int simulated(const Observation& o) { return o.ok && !o.cached ? 1 : 0; }
+}  // namespace
+
 std::vector<Observation> RunContext::evaluate(const std::vector<EvalRequest>& batch, const std::string& phase) {
-  if (progress_) progress_({phase, done_, std::max(planned_, done_)});
-  std::vector<Observation> out = sim.evaluate(batch);
-  done_ += static_cast<int>(batch.size());
-  if (progress_) progress_({phase, done_, std::max(planned_, done_)});
-  return out;
+  if (!shared_) {
+    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
+    const int requests0 = sim.requests(), simulations0 = sim.simulations_run();
+    std::vector<Observation> out = sim.evaluate(batch);
+    requests_ += sim.requests() - requests0;
+    simulations_ += sim.simulations_run() - simulations0;
+    done_ += static_cast<int>(batch.size());
+    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
+    return out;
+  }
+  std::unique_lock<std::mutex> lock(shared_->mutex);
+  Shared::Job& me = shared_->jobs[shared_->job_of.at(std::this_thread::get_id())];
+  me.batch = &batch;
+  me.phase = phase;
+  me.ready = false;
+  flush(lock);
+  shared_->changed.wait(lock, [&] { return me.ready; });
+  if (me.error) std::rethrow_exception(me.error);
+  return std::move(me.result);
+}
+
+/// With the lock held: if every running job waits on a batch, sends them as one (the lock
+/// released meanwhile: no job can change while all wait) and hands each its part.
+void RunContext::flush(std::unique_lock<std::mutex>& lock) {
+  Shared& sh = *shared_;
+  bool all_wait = !sh.flushing;
+  bool any = false;
+  for (const Shared::Job& j : sh.jobs) {
+    if (!j.running) continue;
+    any = true;
+    all_wait = all_wait && j.batch && !j.ready;
+  }
+  if (!any || !all_wait) return;
+  sh.flushing = true;
+  std::vector<EvalRequest> merged;
+  std::string phase;
+  for (const Shared::Job& j : sh.jobs) {
+    if (!j.running) continue;
+    merged.insert(merged.end(), j.batch->begin(), j.batch->end());
+    phase += (phase.empty() ? "" : " | ") + j.phase;
+  }
+  lock.unlock();
+  std::vector<Observation> out;
+  std::exception_ptr error;
+  try {
+    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
+    out = sim.evaluate(merged);
+    done_ += static_cast<int>(merged.size());
+    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
+  } catch (...) {
+    error = std::current_exception();
+  }
+  lock.lock();
+  size_t at = 0;
+  for (Shared::Job& j : sh.jobs) {
+    if (!j.running) continue;
+    const size_t n = j.batch->size();
+    if (error) {
+      j.error = error;
+    } else {
+      j.result.assign(std::make_move_iterator(out.begin() + at), std::make_move_iterator(out.begin() + at + n));
+      j.requests += static_cast<int>(n);
+      for (const Observation& o : j.result) j.simulations += simulated(o);
+    }
+    at += n;
+    j.batch = nullptr;
+    j.ready = true;
+  }
+  sh.flushing = false;
+  sh.changed.notify_all();
+}
+
+void RunContext::side_by_side(const std::vector<std::function<void()>>& jobs) {
+  if (jobs.size() < 2 || !sim.runs_batches_in_parallel() || shared_) {
+    for (const auto& job : jobs) job();
+    return;
+  }
+  shared_ = std::make_unique<Shared>();
+  shared_->jobs.resize(jobs.size());
+  std::vector<std::exception_ptr> errors(jobs.size());
+  std::vector<std::thread> threads;
+  {
+    std::lock_guard<std::mutex> registering(shared_->mutex);  // every job registered before any batch
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      threads.emplace_back([&, k] {
+        { std::lock_guard<std::mutex> registered(shared_->mutex); }  // job_of is complete
+        try {
+          jobs[k]();
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+        std::unique_lock<std::mutex> ended(shared_->mutex);
+        shared_->jobs[k].running = false;
+        flush(ended);  // the others may all be waiting on this one
+      });
+      shared_->job_of[threads.back().get_id()] = k;
+    }
+  }
+  for (std::thread& t : threads) t.join();
+  for (const Shared::Job& j : shared_->jobs) {
+    requests_ += j.requests;
+    simulations_ += j.simulations;
+  }
+  shared_.reset();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+void RunContext::plan(int requests) {
+  if (!shared_) {
+    planned_ += requests;
+    return;
+  }
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  planned_ += requests;
+}
+
+int RunContext::requests_made() const {
+  if (!shared_) return requests_;
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->jobs[shared_->job_of.at(std::this_thread::get_id())].requests;
+}
+
+int RunContext::simulations_made() const {
+  if (!shared_) return simulations_;
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->jobs[shared_->job_of.at(std::this_thread::get_id())].simulations;
 }
 
 void RunContext::finish(const std::string& phase) {

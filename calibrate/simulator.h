@@ -64,6 +64,8 @@ class Simulator {
   virtual int simulations_run() const = 0;
   /// Requests answered so far (all of them).
   virtual int requests() const = 0;
+  /// Does evaluate() run a batch's requests side by side (so that larger batches use it better)?
+  virtual bool runs_batches_in_parallel() const { return false; }
 };
 
 }  // namespace demcal::calib

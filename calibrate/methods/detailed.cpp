@@ -286,7 +286,7 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
   const CalibrationSettings& s = ctx.settings;
   const Bounds b = bounds_for(s, pair);
   const Target t = target_of(ctx, e);
-  const int requests0 = ctx.sim.requests(), simulations0 = ctx.sim.simulations_run();
+  const int requests0 = ctx.requests_made(), simulations0 = ctx.simulations_made();
   CoefficientResult r;
   r.pair = pair;
   r.experiment = e.id;
@@ -462,8 +462,8 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
   }
   add(note, paper_comparison(ctx, e, r.fidelity.used ? nullptr : &fit, r.sweep, t.mean));
   r.note = note;
-  r.requests = ctx.sim.requests() - requests0;
-  r.simulations = ctx.sim.simulations_run() - simulations0;
+  r.requests = ctx.requests_made() - requests0;
+  r.simulations = ctx.simulations_made() - simulations0;
   return r;
 }
 
@@ -488,6 +488,26 @@ void run_detailed(RunContext& ctx, CalibrationResult& out) {
     target_of(ctx, *exps.back());  // a missing observable is an input error before any run
     ctx.plan(planned_requests(ctx.settings, st.pair));
   }
+  // The self pairs' steps are independent of one another (each experiment holds one species),
+  // and so are the cross pairs' once the self values are set (A+B involves only A-A, B-B and
+  // A-B): each group runs side by side, its results taken in pair order.
+  std::vector<CoefficientResult> results(steps.size());
+  for (const bool self : {true, false}) {
+    std::vector<std::function<void()>> jobs;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      if ((steps[i].species.size() == 1) != self || !exps[i]) continue;
+      const ParamValues base = out.coefficients;
+      jobs.push_back([&, i, base] {
+        results[i] = calibrate_coefficient(ctx, steps[i].pair, *exps[i], base,
+                                           "detailed: " + steps[i].pair + " on " + exps[i]->id);
+      });
+    }
+    ctx.side_by_side(jobs);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      if ((steps[i].species.size() == 1) != self || !exps[i]) continue;
+      out.coefficients[steps[i].pair] = table_value(results[i]);
+    }
+  }
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::string& pair = steps[i].pair;
     if (!exps[i]) {
@@ -497,9 +517,7 @@ void run_detailed(RunContext& ctx, CalibrationResult& out) {
                           " alone; the pair keeps its fixed value " + fmt(out.coefficients[pair]));
       continue;
     }
-    CoefficientResult r =
-        calibrate_coefficient(ctx, pair, *exps[i], out.coefficients, "detailed: " + pair + " on " + exps[i]->id);
-    out.coefficients[pair] = table_value(r);
+    CoefficientResult& r = results[i];
     if (!r.identifiable)
       r.note += "; the later steps and the table keep the middle of the allowed interval, " + fmt(out.coefficients[pair]);
     out.steps.push_back(r);

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <set>
 #include <string>
 #include <vector>
@@ -16,10 +18,24 @@ class RunContext {
   RunContext(const CalibrationSettings& settings, const MeasuredDataSet& data, Simulator& sim,
              const std::function<void(const CalibrationProgress&)>& progress);
 
-  /// One simulator batch, reported to the progress callback as `phase`.
+  /// One simulator batch, reported to the progress callback as `phase`. Inside side_by_side,
+  /// the batch waits for the other jobs' and goes to the simulator merged with them.
   std::vector<Observation> evaluate(const std::vector<EvalRequest>& batch, const std::string& phase);
-  void plan(int requests) { planned_ += requests; }  ///< add to the planned total
-  void finish(const std::string& phase);             ///< last report: planned = done
+  void plan(int requests);               ///< add to the planned total
+  void finish(const std::string& phase);  ///< last report: planned = done
+
+  /// Runs independent jobs (each its own thread) whose batches share the simulator: whenever
+  /// every job still running waits on a batch, their batches go out as one, in job order, so
+  /// a pool of workers is not left idle at the end of one job's batch while another job has
+  /// runs to give it. Each job's batches, and so its results, are what they would be run
+  /// alone; only the grouping into simulator calls differs. Without a simulator that runs a
+  /// batch in parallel the jobs run one after the other. Rethrows the first job's exception
+  /// (in job order) after every job has ended.
+  void side_by_side(const std::vector<std::function<void()>>& jobs);
+  /// Requests and simulations this thread's job (or the whole run, outside side_by_side) made
+  /// so far: what calibrate_coefficient reports per step.
+  int requests_made() const;
+  int simulations_made() const;
 
   const CalibrationSettings& settings;
   const MeasuredDataSet& data;
@@ -27,8 +43,12 @@ class RunContext {
   double z = 1.96;  ///< two-sided normal quantile of settings.confidence
 
  private:
+  struct Shared;  // side_by_side's pending batches and their hand-over
+  void flush(std::unique_lock<std::mutex>& lock);
   const std::function<void(const CalibrationProgress&)>& progress_;
   int done_ = 0, planned_ = 0;
+  int requests_ = 0, simulations_ = 0;  // outside side_by_side
+  std::unique_ptr<Shared> shared_;      // set while side_by_side runs
 };
 
 struct Target {

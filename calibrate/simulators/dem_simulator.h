@@ -52,6 +52,7 @@ class DemSimulator : public Simulator {
   std::vector<Observation> evaluate(const std::vector<EvalRequest>& batch) override;
   int simulations_run() const override { return simulations_; }
   int requests() const override { return requests_; }
+  bool runs_batches_in_parallel() const override { return executor_ != nullptr || settings_.workers > 1; }
 
   /// Where the simulations that miss the cache run (not owned; null: a pool of
   /// settings().workers threads here, as before executors existed).

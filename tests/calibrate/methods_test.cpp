@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "calibrate/calibration.h"
 #include "calibrate/simulators/analytic_simulator.h"
@@ -483,22 +484,78 @@ TEST(Methods, BadSettingsNameTheirField) {
   EXPECT_EQ(sim.requests(), 0);  // nothing simulated for a bad job
 }
 
-// The analytic simulator, keeping every request it is sent.
+// The analytic simulator, keeping every request it is sent (and each batch's experiments);
+// `parallel` says it runs a batch side by side, as the DEM simulator with a pool does.
 class Recording : public Simulator {
  public:
-  explicit Recording(AnalyticSimulator& inner) : inner_(inner) {}
+  explicit Recording(AnalyticSimulator& inner, bool parallel = false) : inner_(inner), parallel_(parallel) {}
   std::string name() const override { return inner_.name(); }
   std::vector<Observation> evaluate(const std::vector<EvalRequest>& batch) override {
     seen.insert(seen.end(), batch.begin(), batch.end());
+    std::set<std::string> experiments;
+    for (const EvalRequest& q : batch) experiments.insert(q.experiment);
+    batches.push_back(experiments);
     return inner_.evaluate(batch);
   }
   int simulations_run() const override { return inner_.simulations_run(); }
   int requests() const override { return inner_.requests(); }
+  bool runs_batches_in_parallel() const override { return parallel_; }
   std::vector<EvalRequest> seen;
+  std::vector<std::set<std::string>> batches;
 
  private:
   AnalyticSimulator& inner_;
+  bool parallel_;
 };
+
+// With a simulator that runs batches in parallel, the detailed method's independent steps (the
+// three self pairs, then the three cross pairs) send their batches merged — and every number
+// of the result is the one the steps give one after the other.
+TEST(Methods, DetailedStepsSideBySideGiveTheSameResult) {
+  AnalyticSimulator alone_sim(responses()), side_sim(responses());
+  const MeasuredDataSet d = data_for(alone_sim);
+  CalibrationSettings s;
+  s.replicates = 2;
+  s.interval_tolerance = 0.02;  // the sequential design: steps that need different numbers of rounds
+  s.max_replicates = 8;
+  Recording alone(alone_sim, false), side(side_sim, true);
+  const CalibrationResult a = run_calibration(s, d, alone);
+  const CalibrationResult b = run_calibration(s, d, side);
+  EXPECT_EQ(a.coefficients, b.coefficients);
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    const CoefficientResult &x = a.steps[i], &y = b.steps[i];
+    EXPECT_EQ(x.pair, y.pair);
+    EXPECT_EQ(x.value, y.value) << x.pair;
+    EXPECT_EQ(x.lo, y.lo) << x.pair;
+    EXPECT_EQ(x.hi, y.hi) << x.pair;
+    EXPECT_EQ(x.replicates, y.replicates) << x.pair;
+    EXPECT_EQ(x.requests, y.requests) << x.pair;
+    EXPECT_EQ(x.simulations, y.simulations) << x.pair;
+    EXPECT_EQ(x.note, y.note) << x.pair;
+  }
+  EXPECT_EQ(alone_sim.requests(), side_sim.requests());
+  // Merged: the first batch holds the three single-shape sweeps, no batch mixes a self step's
+  // experiment with a cross step's, and there are fewer calls than one after the other.
+  ASSERT_FALSE(side.batches.empty());
+  EXPECT_EQ(side.batches.front(), (std::set<std::string>{"HT-Al", "SC-Al", "S-Al"}));
+  for (const std::set<std::string>& e : side.batches) {
+    const bool self = e.count("HT-Al") || e.count("SC-Al") || e.count("S-Al");
+    const bool cross = e.count("HT+S-Al") || e.count("SC+S-Al") || e.count("HT+SC-Al");
+    EXPECT_FALSE(self && cross);
+  }
+  EXPECT_LT(side.batches.size(), alone.batches.size());
+}
+
+TEST(Methods, CancellationStopsStepsSideBySide) {
+  AnalyticSimulator analytic(responses());
+  const MeasuredDataSet d = data_for(analytic);
+  Recording side(analytic, true);
+  analytic.cancel_after(10);
+  CalibrationSettings s;
+  s.replicates = 2;
+  EXPECT_THROW(run_calibration(s, d, side), Cancelled);
+}
 
 // The evaluation records say what each request varies (the status page plots by it): the
 // detailed method the pair of the step that runs the experiment, the unified method "all" with
