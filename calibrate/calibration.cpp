@@ -23,6 +23,8 @@
 #include <exception>
 #include <map>
 #include <thread>
+#include <utility>
+#include <stdexcept>
 
 #include "calibrate/methods/method.h"
 #include "calibrate/simulators/replay_simulator.h"
@@ -56,8 +58,12 @@ struct RunContext::Shared {
   bool flushing = false;
 };
 
+RunContext::~RunContext() = default;
+
 namespace {
-/// Did the simulator run this observation (rather than answer it from its cache)?
+/// Did the simulator run this observation (rather than answer it from its cache)? The DEM
+/// simulator's own count, but for a run whose files could not be written (counted there, failed
+/// here); side_by_side needs a simulator that runs batches in parallel, i.e. the DEM one.
 int simulated(const Observation& o) { return o.ok && !o.cached ? 1 : 0; }
 }  // namespace
 
@@ -73,13 +79,15 @@ std::vector<Observation> RunContext::evaluate(const std::vector<EvalRequest>& ba
     return out;
   }
   std::unique_lock<std::mutex> lock(shared_->mutex);
-  Shared::Job& me = shared_->jobs[shared_->job_of.at(std::this_thread::get_id())];
+  const auto it = shared_->job_of.find(std::this_thread::get_id());
+  if (it == shared_->job_of.end()) throw std::logic_error("RunContext::evaluate from a thread that is not one of side_by_side's jobs");
+  Shared::Job& me = shared_->jobs[it->second];
   me.batch = &batch;
   me.phase = phase;
   me.ready = false;
   flush(lock);
   shared_->changed.wait(lock, [&] { return me.ready; });
-  if (me.error) std::rethrow_exception(me.error);
+  if (me.error) std::rethrow_exception(std::exchange(me.error, nullptr));
   return std::move(me.result);
 }
 
@@ -96,17 +104,20 @@ void RunContext::flush(std::unique_lock<std::mutex>& lock) {
   }
   if (!any || !all_wait) return;
   sh.flushing = true;
-  std::vector<EvalRequest> merged;
-  std::string phase;
-  for (const Shared::Job& j : sh.jobs) {
-    if (!j.running) continue;
-    merged.insert(merged.end(), j.batch->begin(), j.batch->end());
-    phase += (phase.empty() ? "" : " | ") + j.phase;
-  }
+  // Unlocked from here to the hand-over: every running job waits, and `flushing` keeps any
+  // other flush out. Whatever throws (the simulator's Cancelled, an allocation) reaches every
+  // waiting job as its batch's error, and the flag is always cleared.
   lock.unlock();
-  std::vector<Observation> out;
   std::exception_ptr error;
+  std::vector<Observation> out;
   try {
+    std::vector<EvalRequest> merged;
+    std::string phase;
+    for (const Shared::Job& j : sh.jobs) {
+      if (!j.running) continue;
+      merged.insert(merged.end(), j.batch->begin(), j.batch->end());
+      phase += (phase.empty() ? "" : " | ") + j.phase;
+    }
     if (progress_) progress_({phase, done_, std::max(planned_, done_)});
     out = sim.evaluate(merged);
     done_ += static_cast<int>(merged.size());
@@ -119,13 +130,16 @@ void RunContext::flush(std::unique_lock<std::mutex>& lock) {
   for (Shared::Job& j : sh.jobs) {
     if (!j.running) continue;
     const size_t n = j.batch->size();
-    if (error) {
-      j.error = error;
-    } else {
-      j.result.assign(std::make_move_iterator(out.begin() + at), std::make_move_iterator(out.begin() + at + n));
-      j.requests += static_cast<int>(n);
-      for (const Observation& o : j.result) j.simulations += simulated(o);
+    if (!error) {
+      try {
+        j.result.assign(std::make_move_iterator(out.begin() + at), std::make_move_iterator(out.begin() + at + n));
+        j.requests += static_cast<int>(n);
+        for (const Observation& o : j.result) j.simulations += simulated(o);
+      } catch (...) {
+        error = std::current_exception();  // this job and the ones after it
+      }
     }
+    if (error) j.error = error;
     at += n;
     j.batch = nullptr;
     j.ready = true;
@@ -143,21 +157,32 @@ void RunContext::side_by_side(const std::vector<std::function<void()>>& jobs) {
   shared_->jobs.resize(jobs.size());
   std::vector<std::exception_ptr> errors(jobs.size());
   std::vector<std::thread> threads;
+  threads.reserve(jobs.size());
+  std::exception_ptr start_failed;
   {
     std::lock_guard<std::mutex> registering(shared_->mutex);  // every job registered before any batch
-    for (size_t k = 0; k < jobs.size(); ++k) {
-      threads.emplace_back([&, k] {
-        { std::lock_guard<std::mutex> registered(shared_->mutex); }  // job_of is complete
-        try {
-          jobs[k]();
-        } catch (...) {
-          errors[k] = std::current_exception();
-        }
-        std::unique_lock<std::mutex> ended(shared_->mutex);
-        shared_->jobs[k].running = false;
-        flush(ended);  // the others may all be waiting on this one
-      });
-      shared_->job_of[threads.back().get_id()] = k;
+    try {
+      for (size_t k = 0; k < jobs.size(); ++k) {
+        shared_->job_of.emplace(std::thread::id(), k);  // the node exists before the thread does
+        threads.emplace_back([&, k] {
+          { std::lock_guard<std::mutex> registered(shared_->mutex); }  // job_of is complete
+          try {
+            jobs[k]();
+          } catch (...) {
+            errors[k] = std::current_exception();
+          }
+          std::unique_lock<std::mutex> ended(shared_->mutex);
+          shared_->jobs[k].running = false;
+          flush(ended);  // the others may all be waiting on this one
+        });
+        auto node = shared_->job_of.extract(std::thread::id());
+        node.key() = threads.back().get_id();
+        shared_->job_of.insert(std::move(node));
+      }
+    } catch (...) {  // a thread could not be started: the jobs without one never run
+      start_failed = std::current_exception();
+      shared_->job_of.erase(std::thread::id());
+      for (size_t k = threads.size(); k < jobs.size(); ++k) shared_->jobs[k].running = false;
     }
   }
   for (std::thread& t : threads) t.join();
@@ -166,6 +191,7 @@ void RunContext::side_by_side(const std::vector<std::function<void()>>& jobs) {
     simulations_ += j.simulations;
   }
   shared_.reset();
+  if (start_failed) std::rethrow_exception(start_failed);
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
 }

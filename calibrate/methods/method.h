@@ -17,6 +17,7 @@ class RunContext {
  public:
   RunContext(const CalibrationSettings& settings, const MeasuredDataSet& data, Simulator& sim,
              const std::function<void(const CalibrationProgress&)>& progress);
+  ~RunContext();
 
   /// One simulator batch, reported to the progress callback as `phase`. Inside side_by_side,
   /// the batch waits for the other jobs' and goes to the simulator merged with them.

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "calibrate/calibration.h"
+#include "calibrate/methods/method.h"
 #include "calibrate/simulators/analytic_simulator.h"
 #include "dem/errors.h"
 
@@ -545,6 +546,45 @@ TEST(Methods, DetailedStepsSideBySideGiveTheSameResult) {
     EXPECT_FALSE(self && cross);
   }
   EXPECT_LT(side.batches.size(), alone.batches.size());
+}
+
+// Jobs of different lengths side by side: one that ends after one batch, one that goes on alone
+// after the others end, one that fails. Each gets what the simulator gives its batch alone,
+// the merged calls hold exactly the jobs still running, and the failure comes out after all.
+TEST(Methods, SideBySideJobsEndingAndFailing) {
+  AnalyticSimulator analytic(responses());
+  const MeasuredDataSet d = data_for(analytic);
+  AnalyticSimulator reference_sim(responses());
+  Recording side(analytic, true);
+  CalibrationSettings s;
+  const std::function<void(const CalibrationProgress&)> no_progress;  // RunContext keeps a reference
+  detail::RunContext ctx(s, d, side, no_progress);
+  auto batch = [&](const std::string& experiment, double mu) {
+    ParamValues p = kTruth;
+    for (auto& [pair, v] : p) v = mu;
+    return std::vector<EvalRequest>{{experiment, p, 0, {}, "all"}, {experiment, p, 1, {}, "all"}};
+  };
+  std::vector<double> got_long, want_long;
+  const std::vector<std::function<void()>> jobs = {
+      [&] { ctx.evaluate(batch("HT-Al", 0.1), "short"); },
+      [&] {
+        for (int k = 0; k < 3; ++k)
+          for (const Observation& o : ctx.evaluate(batch("SC-Al", 0.1 * k), "long")) got_long.push_back(o.angle);
+        EXPECT_EQ(ctx.requests_made(), 6);
+      },
+      [&] {
+        ctx.evaluate(batch("S-Al", 0.2), "failing");
+        throw SimulationError("this step failed");
+      }};
+  EXPECT_THROW(ctx.side_by_side(jobs), SimulationError);
+  for (int k = 0; k < 3; ++k)
+    for (const Observation& o : reference_sim.evaluate(batch("SC-Al", 0.1 * k))) want_long.push_back(o.angle);
+  EXPECT_EQ(got_long, want_long);
+  ASSERT_EQ(side.batches.size(), 3u);
+  EXPECT_EQ(side.batches[0], (std::set<std::string>{"HT-Al", "SC-Al", "S-Al"}));
+  EXPECT_EQ(side.batches[1], (std::set<std::string>{"SC-Al"}));
+  EXPECT_EQ(side.batches[2], (std::set<std::string>{"SC-Al"}));
+  EXPECT_EQ(ctx.requests_made(), 10);  // after side_by_side: every job's requests (2 + 6 + 2)
 }
 
 TEST(Methods, CancellationStopsStepsSideBySide) {
