@@ -17,9 +17,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The database file and SQLite's write-ahead log and shared-memory index beside it.
+void remove_db(const fs::path& p) {
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(p.string() + suffix);
+}
+
 fs::path temp_db(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("demcal_" + name + "_" + std::to_string(::getpid()) + ".db");
-  fs::remove(p);
+  remove_db(p);
   return p;
 }
 
@@ -40,7 +45,7 @@ TEST(EvalCache, RoundTripAndReopen) {
   EXPECT_TRUE(again.find("{\"a\":1}"));
   EXPECT_EQ(EvalCache::key_of("x"), EvalCache::key_of("x"));
   EXPECT_NE(EvalCache::key_of("x"), EvalCache::key_of("y"));
-  fs::remove(db);
+  remove_db(db);
 }
 
 TEST(DemSimulator, SecondRequestComesFromTheCache) {
@@ -90,7 +95,7 @@ TEST(DemSimulator, SecondRequestComesFromTheCache) {
     }
     EXPECT_TRUE(changes) << e.name;
   }
-  fs::remove(db);
+  remove_db(db);
 }
 
 TEST(DemSimulator, RollingLawFromTheTable) {
