@@ -21,10 +21,9 @@
 #include <cmath>
 #include <condition_variable>
 #include <exception>
-#include <map>
+#include <stdexcept>
 #include <thread>
 #include <utility>
-#include <stdexcept>
 
 #include "calibrate/methods/method.h"
 #include "calibrate/simulators/replay_simulator.h"
@@ -42,19 +41,19 @@ RunContext::RunContext(const CalibrationSettings& s, const MeasuredDataSet& d, S
                        const std::function<void(const CalibrationProgress&)>& progress)
     : settings(s), data(d), sim(simulator), z(z_from_confidence(s.confidence)), progress_(progress) {}
 
+struct RunContext::SharedJob {
+  const std::vector<EvalRequest>* batch = nullptr;  // waiting on this batch
+  std::string phase;
+  std::vector<Observation> result;
+  std::exception_ptr error;  // the merged call's, for every job in it
+  bool ready = false, running = true;
+  int requests = 0, simulations = 0;
+};
+
 struct RunContext::Shared {
-  struct Job {
-    const std::vector<EvalRequest>* batch = nullptr;  // waiting on this batch
-    std::string phase;
-    std::vector<Observation> result;
-    std::exception_ptr error;  // the merged call's, for every job in it
-    bool ready = false, running = true;
-    int requests = 0, simulations = 0;
-  };
   std::mutex mutex;
   std::condition_variable changed;
-  std::vector<Job> jobs;
-  std::map<std::thread::id, size_t> job_of;
+  std::vector<SharedJob> jobs;
   bool flushing = false;
 };
 
@@ -65,23 +64,36 @@ namespace {
 /// simulator's own count, but for a run whose files could not be written (counted there, failed
 /// here); side_by_side needs a simulator that runs batches in parallel, i.e. the DEM one.
 int simulated(const Observation& o) { return o.ok && !o.cached ? 1 : 0; }
+
+/// The side_by_side run a thread works for, and its job there (set by the thread itself).
+thread_local const void* tl_shared = nullptr;
+thread_local size_t tl_job = 0;
 }  // namespace
+
+RunContext::SharedJob& RunContext::my_job() const {
+  if (!shared_ || tl_shared != shared_.get())
+    throw std::logic_error("RunContext: a call from a thread that is not one of side_by_side's jobs");
+  return shared_->jobs[tl_job];
+}
+
+std::vector<Observation> RunContext::send(const std::vector<EvalRequest>& batch, const std::string& phase) {
+  if (progress_) progress_({phase, done_, std::max(planned_, done_)});
+  std::vector<Observation> out = sim.evaluate(batch);
+  done_ += static_cast<int>(batch.size());
+  if (progress_) progress_({phase, done_, std::max(planned_, done_)});
+  return out;
+}
 
 std::vector<Observation> RunContext::evaluate(const std::vector<EvalRequest>& batch, const std::string& phase) {
   if (!shared_) {
-    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
     const int requests0 = sim.requests(), simulations0 = sim.simulations_run();
-    std::vector<Observation> out = sim.evaluate(batch);
+    std::vector<Observation> out = send(batch, phase);
     requests_ += sim.requests() - requests0;
     simulations_ += sim.simulations_run() - simulations0;
-    done_ += static_cast<int>(batch.size());
-    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
     return out;
   }
   std::unique_lock<std::mutex> lock(shared_->mutex);
-  const auto it = shared_->job_of.find(std::this_thread::get_id());
-  if (it == shared_->job_of.end()) throw std::logic_error("RunContext::evaluate from a thread that is not one of side_by_side's jobs");
-  Shared::Job& me = shared_->jobs[it->second];
+  SharedJob& me = my_job();
   me.batch = &batch;
   me.phase = phase;
   me.ready = false;
@@ -97,7 +109,7 @@ void RunContext::flush(std::unique_lock<std::mutex>& lock) {
   Shared& sh = *shared_;
   bool all_wait = !sh.flushing;
   bool any = false;
-  for (const Shared::Job& j : sh.jobs) {
+  for (const SharedJob& j : sh.jobs) {
     if (!j.running) continue;
     any = true;
     all_wait = all_wait && j.batch && !j.ready;
@@ -113,21 +125,18 @@ void RunContext::flush(std::unique_lock<std::mutex>& lock) {
   try {
     std::vector<EvalRequest> merged;
     std::string phase;
-    for (const Shared::Job& j : sh.jobs) {
+    for (const SharedJob& j : sh.jobs) {
       if (!j.running) continue;
       merged.insert(merged.end(), j.batch->begin(), j.batch->end());
       phase += (phase.empty() ? "" : " | ") + j.phase;
     }
-    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
-    out = sim.evaluate(merged);
-    done_ += static_cast<int>(merged.size());
-    if (progress_) progress_({phase, done_, std::max(planned_, done_)});
+    out = send(merged, phase);
   } catch (...) {
     error = std::current_exception();
   }
   lock.lock();
   size_t at = 0;
-  for (Shared::Job& j : sh.jobs) {
+  for (SharedJob& j : sh.jobs) {
     if (!j.running) continue;
     const size_t n = j.batch->size();
     if (!error) {
@@ -154,39 +163,35 @@ void RunContext::side_by_side(const std::vector<std::function<void()>>& jobs) {
     return;
   }
   shared_ = std::make_unique<Shared>();
-  shared_->jobs.resize(jobs.size());
+  shared_->jobs.resize(jobs.size());  // every job counts as running until its thread ends it
   std::vector<std::exception_ptr> errors(jobs.size());
   std::vector<std::thread> threads;
   threads.reserve(jobs.size());
   std::exception_ptr start_failed;
-  {
-    std::lock_guard<std::mutex> registering(shared_->mutex);  // every job registered before any batch
-    try {
-      for (size_t k = 0; k < jobs.size(); ++k) {
-        shared_->job_of.emplace(std::thread::id(), k);  // the node exists before the thread does
-        threads.emplace_back([&, k] {
-          { std::lock_guard<std::mutex> registered(shared_->mutex); }  // job_of is complete
-          try {
-            jobs[k]();
-          } catch (...) {
-            errors[k] = std::current_exception();
-          }
-          std::unique_lock<std::mutex> ended(shared_->mutex);
-          shared_->jobs[k].running = false;
-          flush(ended);  // the others may all be waiting on this one
-        });
-        auto node = shared_->job_of.extract(std::thread::id());
-        node.key() = threads.back().get_id();
-        shared_->job_of.insert(std::move(node));
-      }
-    } catch (...) {  // a thread could not be started: the jobs without one never run
-      start_failed = std::current_exception();
-      shared_->job_of.erase(std::thread::id());
-      for (size_t k = threads.size(); k < jobs.size(); ++k) shared_->jobs[k].running = false;
+  try {
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      threads.emplace_back([&, k] {
+        tl_shared = shared_.get();
+        tl_job = k;
+        try {
+          jobs[k]();
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+        std::unique_lock<std::mutex> ended(shared_->mutex);
+        shared_->jobs[k].running = false;
+        flush(ended);  // the others may all be waiting on this one
+        tl_shared = nullptr;
+      });
     }
+  } catch (...) {  // a thread could not be started: the jobs without one never run
+    start_failed = std::current_exception();
+    std::unique_lock<std::mutex> lock(shared_->mutex);
+    for (size_t k = threads.size(); k < jobs.size(); ++k) shared_->jobs[k].running = false;
+    flush(lock);  // the started ones may all be waiting
   }
   for (std::thread& t : threads) t.join();
-  for (const Shared::Job& j : shared_->jobs) {
+  for (const SharedJob& j : shared_->jobs) {
     requests_ += j.requests;
     simulations_ += j.simulations;
   }
@@ -208,13 +213,13 @@ void RunContext::plan(int requests) {
 int RunContext::requests_made() const {
   if (!shared_) return requests_;
   std::lock_guard<std::mutex> lock(shared_->mutex);
-  return shared_->jobs[shared_->job_of.at(std::this_thread::get_id())].requests;
+  return my_job().requests;
 }
 
 int RunContext::simulations_made() const {
   if (!shared_) return simulations_;
   std::lock_guard<std::mutex> lock(shared_->mutex);
-  return shared_->jobs[shared_->job_of.at(std::this_thread::get_id())].simulations;
+  return my_job().simulations;
 }
 
 void RunContext::finish(const std::string& phase) {

@@ -271,14 +271,17 @@ bool World::kick_and_drift(bool check_skin) {
   bool moved = false;
   int waiting[kLanes];
   int n_waiting = 0;
-  auto place = [&](int b) {
-    const Eigen::Matrix3d& R = R_[b];
-    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
+  auto check = [&](int b) {
     moved = moved || (check_skin && subs_moved_past_skin(sub_begin_[b], sub_begin_[b + 1]));
   };
   auto turn_waiting = [&] {
     rotate_bodies(waiting, n_waiting);
-    for (int k = 0; k < n_waiting; ++k) place(waiting[k]);
+    for (int k = 0; k < n_waiting; ++k) {
+      const int b = waiting[k];
+      const Eigen::Matrix3d& R = R_[b];
+      for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + R * sub_offset_[s];
+      check(b);
+    }
     n_waiting = 0;
   };
 #pragma omp for schedule(static) nowait
@@ -287,7 +290,7 @@ bool World::kick_and_drift(bool check_skin) {
     x_[b] += dt_ * v_[b];
     if (single_sphere_[b]) {
       sub_x_[sub_begin_[b]] = x_[b];
-      moved = moved || (check_skin && subs_moved_past_skin(sub_begin_[b], sub_begin_[b + 1]));
+      check(b);
     } else {
       waiting[n_waiting++] = b;
       if (n_waiting == kLanes) turn_waiting();

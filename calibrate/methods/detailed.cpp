@@ -492,10 +492,11 @@ void run_detailed(RunContext& ctx, CalibrationResult& out) {
   // and so are the cross pairs' once the self values are set (A+B involves only A-A, B-B and
   // A-B): each group runs side by side, its results taken in pair order.
   std::vector<CoefficientResult> results(steps.size());
+  auto in_group = [&](std::size_t i, bool self) { return exps[i] && (steps[i].species.size() == 1) == self; };
   for (const bool self : {true, false}) {
     std::vector<std::function<void()>> jobs;
     for (std::size_t i = 0; i < steps.size(); ++i) {
-      if ((steps[i].species.size() == 1) != self || !exps[i]) continue;
+      if (!in_group(i, self)) continue;
       const ParamValues base = out.coefficients;
       jobs.push_back([&, i, base] {
         results[i] = calibrate_coefficient(ctx, steps[i].pair, *exps[i], base,
@@ -503,10 +504,8 @@ void run_detailed(RunContext& ctx, CalibrationResult& out) {
       });
     }
     ctx.side_by_side(jobs);
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-      if ((steps[i].species.size() == 1) != self || !exps[i]) continue;
-      out.coefficients[steps[i].pair] = table_value(results[i]);
-    }
+    for (std::size_t i = 0; i < steps.size(); ++i)
+      if (in_group(i, self)) out.coefficients[steps[i].pair] = table_value(results[i]);
   }
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::string& pair = steps[i].pair;

@@ -45,6 +45,10 @@ class RunContext {
 
  private:
   struct Shared;  // side_by_side's pending batches and their hand-over
+  struct SharedJob;  // one job's batch and answers
+  SharedJob& my_job() const;  // the calling thread's job (throws std::logic_error for another thread)
+  /// One call of the simulator, with the progress reports before and after it.
+  std::vector<Observation> send(const std::vector<EvalRequest>& batch, const std::string& phase);
   void flush(std::unique_lock<std::mutex>& lock);
   const std::function<void(const CalibrationProgress&)>& progress_;
   int done_ = 0, planned_ = 0;
