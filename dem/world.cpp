@@ -193,6 +193,26 @@ void World::finalize() {
     const int row = pair_constants_[k][Kind::kRolling].model;
     pair_needs_I_roll_[k] = row >= 0 && rows(Kind::kRolling)[row]->uses_rolling_inertia;
   }
+  // The species pairs the four-lane law serves: Hertz, EDEM, Mindlin, cdt or no rolling, no
+  // cohesion (the only rows of the first three kinds; lanes.h).
+  static_assert(NormalModels::size == 1 && DampingModels::size == 1 && TangentialModels::size == 1,
+                "the lanes (dem/contact/lanes_kernel.inc) know one row of these kinds");
+  const int cdt = model_index(Kind::kRolling, "cdt");
+  lane_law_.assign(pair_constants_.size(), lanes::LawConstants{});
+  lane_ok_.assign(pair_constants_.size(), 0);
+  lanes_all_ = true;
+  bool lanes_any = false;
+  for (size_t k = 0; k < pair_constants_.size(); ++k) {
+    const ContactConstants& c = pair_constants_[k];
+    const int rolling = c[Kind::kRolling].model;
+    lane_ok_[k] = c[Kind::kCohesion].model < 0 && (rolling < 0 || rolling == cdt);
+    lanes_all_ = lanes_all_ && lane_ok_[k];
+    lanes_any = lanes_any || lane_ok_[k];
+    lane_law_[k] = {c[Kind::kNormal].k[0], c[Kind::kDamping].k[0], c[Kind::kTangential].k[0],
+                    c[Kind::kTangential].k[1], rolling == cdt ? c[Kind::kRolling].k[0] : 0.0,
+                    rolling == cdt ? 1.0 : 0.0};
+  }
+  lanes_kernel_ = def_.contact_lanes && lanes_any ? lanes::kernel() : nullptr;
   const int nw = n_walls();
   wall_constants_.resize(static_cast<size_t>(ns) * nw);
   for (int a = 0; a < ns; ++a) {
@@ -225,10 +245,9 @@ void World::finalize() {
   for (auto* v : {&pair_touch_, &touch_scratch_}) v->reserve(capacity);
   for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
   pair_star_.reserve(capacity);
-  if (def_.threads > 1) {
-    pair_result_.reserve(capacity);
-    moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
-  }
+  if (def_.threads > 1 || lanes_kernel_) pair_result_.reserve(capacity);
+  if (lanes_kernel_) lane_pairs_.reserve(capacity);
+  if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
   for (int b = 0; b < n_bodies(); ++b) {
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + q_[b] * sub_offset_[s];
   }
@@ -486,10 +505,9 @@ void World::rebuild_neighbours() {
       pair_touch_.swap(touch_scratch_);
       pair_hist_.swap(hist_scratch_);
       pair_star_.resize(pair_ij_.size());
-      if (def_.threads > 1) {
-        pair_result_.resize(pair_ij_.size());
-        index_body_pairs();
-      }
+      if (def_.threads > 1 || lanes_kernel_) pair_result_.resize(pair_ij_.size());
+      if (lanes_kernel_) lane_pairs_.resize(pair_ij_.size());
+      if (def_.threads > 1) index_body_pairs();
       sub_x_built_ = sub_x_;
       ++rebuilds_;
       rebuild_failed_ = false;
@@ -530,26 +548,31 @@ void World::pair_forces() {
   // One thread adds each touching pair's force and torques to its bodies as it goes; several
   // store them in the pair's result slot for gather_forces. Either way the additions happen in pair
   // order with the same operands, so the state is the same bits for every thread count.
+  // With the lanes, a thread first tests its share of the list, then runs the law on its
+  // touching pairs four at a time (and the rest one at a time) into their result slots; one
+  // thread then adds them in pair order: the same operands in the same order again.
   const int np = static_cast<int>(pair_ij_.size());
   const int ns = static_cast<int>(def_.species.size());
   const LeverArm lever = def_.lever_arm;
   const double dt = dt_;
-  const bool direct = def_.threads <= 1;
-  auto one = [&](int p) __attribute__((always_inline)) {  // one pair, in both loops below
+  const bool direct = def_.threads <= 1 && !lanes_kernel_;
+  auto touching = [&](int p) __attribute__((always_inline)) {  // the distance test; resets a pair that parted
+    const auto [i, j] = pair_ij_[p];
+    const double reach = sub_r_[i] + sub_r_[j];
+    if ((sub_x_[i] - sub_x_[j]).squaredNorm() < reach * reach) return true;
+    if (pair_touch_[p]) {
+      pair_hist_[p] = ContactHistory{};
+      pair_touch_[p] = 0;
+    }
+    return false;
+  };
+  auto law = [&](int p) __attribute__((always_inline)) {  // one touching pair
     const auto [i, j] = pair_ij_[p];
     const Vec3 d = sub_x_[i] - sub_x_[j];
     const double r_i = sub_r_[i], r_j = sub_r_[j];
-    const double dist2 = d.squaredNorm();
     const double reach = r_i + r_j;
-    if (dist2 >= reach * reach) {
-      if (pair_touch_[p]) {
-        pair_hist_[p] = ContactHistory{};
-        pair_touch_[p] = 0;
-      }
-      return;
-    }
     const int bi = sub_body_[i], bj = sub_body_[j];
-    const double dist = std::sqrt(dist2);
+    const double dist = std::sqrt(d.squaredNorm());
     ContactGeometry g;
     g.n = d * (1.0 / dist);  // one division, not three
     g.delta = reach - dist;
@@ -594,12 +617,64 @@ void World::pair_forces() {
       pair_result_[p] = {r.force, torque_i, torque_j};
     }
   };
-  if (direct) {
-    for (int p = 0; p < np; ++p) one(p);
+  if (!lanes_kernel_) {
+    if (direct) {
+      for (int p = 0; p < np; ++p) {
+        if (touching(p)) law(p);
+      }
+      return;
+    }
+#pragma omp for schedule(static) nowait
+    for (int p = 0; p < np; ++p) {
+      if (touching(p)) law(p);
+    }
     return;
   }
-#pragma omp for schedule(static) nowait
-  for (int p = 0; p < np; ++p) one(p);
+  // The lanes: this thread's share [p0, p1) of the list, its touching pairs listed in
+  // lane_pairs_[p0, p0 + n) (outside a team: all of it).
+  const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+  const int p0 = static_cast<int>(static_cast<std::int64_t>(np) * t / nt);
+  const int p1 = static_cast<int>(static_cast<std::int64_t>(np) * (t + 1) / nt);
+  int* listed = lane_pairs_.data() + p0;
+  int n = 0;
+  for (int p = p0; p < p1; ++p) {
+    if (!touching(p)) continue;
+    pair_touch_[p] = 1;
+    if (lanes_all_ || lane_ok_[species_[sub_body_[pair_ij_[p].first]] * ns + species_[sub_body_[pair_ij_[p].second]]]) {
+      listed[n++] = p;
+    } else {
+      law(p);
+    }
+  }
+  const int n4 = n & ~3;
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(ContactHistory) == 6 * sizeof(double) &&
+                    sizeof(PairResult) == 9 * sizeof(double) && sizeof(PairStar) == 2 * sizeof(double) &&
+                    sizeof(std::pair<int, int>) == 2 * sizeof(int),
+                "the lanes read these as plain arrays (lanes.h)");
+  lanes::Arrays a;
+  a.sub_x = sub_x_.data()->data();
+  a.sub_r = sub_r_.data();
+  a.sub_body = sub_body_.data();
+  a.x = x_.data()->data();
+  a.v = v_.data()->data();
+  a.w = w_.data()->data();
+  a.single_sphere = single_sphere_.data();
+  a.inv_I_min = inv_I_min_.data();
+  a.species = species_.data();
+  a.pair_ij = &pair_ij_.data()->first;
+  a.pair_star = &pair_star_.data()->R_star;
+  a.hist = pair_hist_.data()->delta_t.data();
+  a.result = pair_result_.data()->force.data();
+  a.law = lane_law_.data();
+  a.n_species = ns;
+  a.lever = static_cast<int>(lever);
+  a.dt = dt;
+  lanes_kernel_(a, listed, n4);
+  for (int k = n4; k < n; ++k) law(listed[k]);
+  if (def_.threads > 1) return;  // gather_forces adds them
+  for (int p = 0; p < np; ++p) {
+    if (pair_touch_[p]) add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
+  }
 }
 
 void World::wall_forces() {

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "dem/contact/geometry.h"
+#include "dem/contact/lanes.h"
 #include "dem/material.h"
 #include "dem/math.h"
 #include "dem/neighbour/cell_grid.h"
@@ -70,6 +71,9 @@ struct WorldDef {
   LeverArm lever_arm = LeverArm::kCentreOfMass;
   int threads = 1;
   int sort_interval = 1000;          ///< steps between spatial re-sorts of the storage, 0 = add order
+  /// The commonest pair law four contacts at a time (dem/contact/lanes.h): the same bits as one
+  /// at a time, so false only for the tests and benchmarks that compare the two.
+  bool contact_lanes = true;
 };
 
 /// A rigid body about to be added: sub-spheres in the body frame, centred on the centre of mass,
@@ -215,6 +219,10 @@ class World {
   std::vector<ContactConstants> pair_constants_;  // n_species²
   std::vector<char> pair_needs_I_roll_;            // n_species²: its rolling row's uses_rolling_inertia
   std::vector<ContactConstants> wall_constants_;  // n_species × n_walls (wall's material)
+  std::vector<lanes::LawConstants> lane_law_;      // n_species²: the lanes' constants
+  std::vector<char> lane_ok_;                      // n_species²: the lanes serve this species pair
+  bool lanes_all_ = false;                         // they serve every species pair
+  lanes::Kernel lanes_kernel_ = nullptr;           // null: every pair one at a time
   std::vector<Wall> walls_;
 
   // Body state (hot).
@@ -242,7 +250,8 @@ class World {
     double R_star, m_star;               // r_i r_j / (r_i + r_j), m_i m_j / (m_i + m_j) (unit: m, kg)
   };
   std::vector<PairStar> pair_star_;
-  std::vector<PairResult> pair_result_;  // written only when threads > 1 (see pair_forces)
+  std::vector<PairResult> pair_result_;  // written when threads > 1 or with the lanes (see pair_forces)
+  std::vector<int> lane_pairs_;          // with the lanes: each thread's touching pairs, in its share's slots
   std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
   bool rebuild_failed_ = false;           // a shared part of the rebuild ran out of memory

@@ -23,6 +23,7 @@ set(UNIT_TEST_SOURCES
     dem/walls_test.cpp
     dem/determinism_test.cpp
     dem/spatial_order_test.cpp
+    dem/lanes_test.cpp
     calibrate/simulate_job_test.cpp
     dem/shapes_test.cpp
     calibrate/data_test.cpp

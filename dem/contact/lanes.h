@@ -1,0 +1,62 @@
+// The pair law on four contacts at once: the world's commonest contact (Hertz, EDEM damping,
+// Mindlin, cdt or no rolling resistance, no cohesion) between two sub-spheres, with its
+// geometry, written over lanes of four doubles.
+//
+// Guarantee: bit for bit what World::pair_forces computes one pair at a time with the table's
+// kernels (model.h): every lane runs the same operations in the same order as the scalar code
+// (Eigen's dot products are (x + y) + z, branches become selections between values computed
+// both ways), and the translation units are built without fused multiply-adds. The test
+// World.LanesGiveTheSameBits compares whole runs with and without the lanes.
+//
+// Two builds of the same kernel (lanes_kernel.inc): one for the baseline x86-64 instruction set
+// (a lane of four is two SSE2 registers) and one for AVX2 (one register), chosen at run time
+// by what the processor supports. This header holds no Eigen type, so that no inline function
+// compiled for AVX2 can be merged into the baseline program.
+#pragma once
+
+namespace demcal::dem::lanes {
+
+/// The law's constants of one species pair (ContactConstants' slots, in plain form).
+struct LawConstants {
+  double E_star = 0;  ///< Hertz: effective Young's modulus (unit: Pa)
+  double beta = 0;    ///< EDEM damping β (unit: dimensionless)
+  double G_star = 0;  ///< Mindlin: effective shear modulus (unit: Pa)
+  double mu_s = 0;    ///< sliding friction (unit: dimensionless)
+  double mu_r = 0;    ///< cdt rolling friction, used only where `rolling` (unit: dimensionless)
+  double rolling = 0; ///< 1: cdt on, 0: no rolling resistance
+};
+
+/// The world's arrays the kernel reads and writes, as plain doubles and ints: a Vec3 is three
+/// doubles, a pair (i, j) two ints, a ContactHistory six doubles (δ_t, then the unused EPSD
+/// torque), a pair result nine (force on i, torque on i, torque on j), the pair constants two
+/// (R*, m*). Indices are storage slots.
+struct Arrays {
+  const double* sub_x = nullptr;
+  const double* sub_r = nullptr;
+  const int* sub_body = nullptr;
+  const double* x = nullptr;
+  const double* v = nullptr;
+  const double* w = nullptr;
+  const char* single_sphere = nullptr;
+  const double* inv_I_min = nullptr;
+  const int* species = nullptr;
+  const int* pair_ij = nullptr;
+  const double* pair_star = nullptr;
+  double* hist = nullptr;
+  double* result = nullptr;
+  const LawConstants* law = nullptr;  ///< n_species² entries
+  int n_species = 0;
+  int lever = 0;  ///< LeverArm as int: 0 centre of mass, 1 sub-sphere radius, 2 effective radius
+  double dt = 0;
+};
+
+/// Computes the touching pairs pairs[0..n) (n a multiple of 4, every pair touching and of a
+/// species pair the lanes serve): each pair's history and result slot.
+using Kernel = void (*)(const Arrays& a, const int* pairs, int n);
+
+/// The build for this processor: AVX2 where it has it, else the baseline one.
+Kernel kernel();
+/// The baseline build (for tests that compare the two).
+Kernel baseline_kernel();
+
+}  // namespace demcal::dem::lanes

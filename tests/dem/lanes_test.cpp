@@ -1,0 +1,198 @@
+// The pair law four contacts at a time (dem/contact/lanes.h) is the same bits as one at a time:
+// whole runs with and without the lanes end in the same state, for every lever arm, for spheres
+// and clumps, on one thread and two, with species pairs the lanes do not serve (cohesion, the
+// EPSD spring) mixed in; and the AVX2 build of the kernel gives the baseline build's bits.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "dem/body/particle_template.h"
+#include "dem/contact/lanes.h"
+#include "dem/random.h"
+#include "dem/scenarios/repose_test.h"
+#include "dem/verify/single_body.h"
+#include "dem/world.h"
+
+namespace demcal::dem {
+namespace {
+
+InteractionDef lanes_pair(double mu_r) {
+  InteractionDef pp;
+  pp.set("damping.restitution", 0.37);
+  pp.set("tangential.mu_s", 0.2);
+  pp.set("rolling.mu_r", mu_r);
+  return pp;
+}
+
+/// A 150-sphere cylinder lift (settling and the start of the lift: sliding, rolling, parting).
+ReposeTestDef lanes_pile(bool lanes, int threads, LeverArm lever) {
+  ReposeTestDef def;
+  def.world = verify::test_world({3.8e6, 0.4, 1180}, lanes_pair(0.13), {}, 0.2, Vec3(0, 0, -9.81));
+  def.world.materials[1].rigid = false;
+  def.world.materials[1].shear_modulus = 2.5e10;
+  def.world.threads = threads;
+  def.world.lever_arm = lever;
+  def.world.contact_lanes = lanes;
+  def.container_material = def.plate_material = 1;
+  PopulationEntry pe;
+  pe.count = 150;
+  pe.shape = sphere_template(0.007);
+  pe.volume_std_fraction = 0.19;
+  def.population = {pe};
+  def.tube_inner_diameter = 0.04;
+  def.tube_height = 0.2;
+  def.max_time_s = 0.35;
+  def.settle_max_s = 0.2;
+  def.seed = 5;
+  return def;
+}
+
+TEST(Lanes, SpherePileHasTheSameBitsForEveryLeverArm) {
+  for (LeverArm lever : {LeverArm::kCentreOfMass, LeverArm::kSubSphereRadius, LeverArm::kEffectiveRadius}) {
+    const ReposeTestResult plain = run_repose_test(lanes_pile(false, 1, lever));
+    EXPECT_EQ(run_repose_test(lanes_pile(true, 1, lever)).state_hash, plain.state_hash) << static_cast<int>(lever);
+    EXPECT_EQ(run_repose_test(lanes_pile(true, 2, lever)).state_hash, plain.state_hash) << static_cast<int>(lever);
+  }
+}
+
+TEST(Lanes, ClumpPileHasTheSameBits) {
+  auto clumps = [](bool lanes, int threads) {
+    ReposeTestDef def = lanes_pile(lanes, threads, LeverArm::kCentreOfMass);
+    SphereSet s;
+    s.centres = {Vec3(0, 0, 0), Vec3(0.004, 0.001, 0), Vec3(0.001, 0.003, 0.001)};
+    s.radii = {0.003, 0.0025, 0.002};
+    def.population[0].count = 80;
+    def.population[0].shape = clump_template(s, 20.0);
+    def.max_time_s = 0.25;
+    return def;
+  };
+  const std::uint64_t plain = run_repose_test(clumps(false, 1)).state_hash;
+  EXPECT_EQ(run_repose_test(clumps(true, 1)).state_hash, plain);
+  EXPECT_EQ(run_repose_test(clumps(true, 2)).state_hash, plain);
+}
+
+/// Three species in a box: 0–0 cdt (the lanes), 0–1 with cohesion and 1–1 with the EPSD spring
+/// (one at a time), 0–2 and 2–2 without rolling resistance (the lanes), 1–2 cdt.
+World lanes_mixed_box(bool lanes, int threads) {
+  WorldDef def = verify::test_world({1e7, 0.3, 1000}, lanes_pair(0.1), verify::cube_planes(0.05), 0.2,
+                                    Vec3(0, 0, -9.81));
+  def.species = {{"a", 0}, {"b", 0}, {"c", 0}};
+  def.interactions.resize(3, 2);
+  InteractionDef cohesive = lanes_pair(0.1);
+  cohesive.set("cohesion.k", 3e4);
+  InteractionDef spring = lanes_pair(0.1);
+  spring.set_model(Kind::kRolling, "epsd");
+  def.interactions.set_pair(0, 0, lanes_pair(0.1));
+  def.interactions.set_pair(0, 1, cohesive);
+  def.interactions.set_pair(1, 1, spring);
+  def.interactions.set_pair(0, 2, lanes_pair(0.0));
+  def.interactions.set_pair(2, 2, lanes_pair(0.0));
+  def.interactions.set_pair(1, 2, lanes_pair(0.2));
+  for (int s = 0; s < 3; ++s) def.interactions.set_wall(s, 1, lanes_pair(0.1));
+  def.threads = threads;
+  def.contact_lanes = lanes;
+  World w(def);
+  Rng rng(3);  // off the lattice's columns, so that the contacts' normals are oblique
+  for (int i = 0; i < 120; ++i) {
+    const Vec3 at(0.005 + 0.01 * (i % 4) + rng.uniform(-1e-3, 1e-3),
+                  0.005 + 0.01 * ((i / 4) % 4) + rng.uniform(-1e-3, 1e-3), 0.005 + 0.008 * (i / 16));
+    BodyDef b = sphere_body(i % 3, 0.0035 + 0.00001 * i, 1000, at);
+    b.velocity = Vec3(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 0.0);
+    w.add_body(b);
+  }
+  w.finalize();
+  return w;
+}
+
+TEST(Lanes, MixedTableHasTheSameBits) {
+  World plain = lanes_mixed_box(false, 1), one = lanes_mixed_box(true, 1), two = lanes_mixed_box(true, 2);
+  int most_touching = 0;
+  for (int k = 0; k < 4000; ++k) {
+    plain.step();
+    one.step();
+    two.step();
+    most_touching = std::max(most_touching, plain.n_touching_pairs());
+  }
+  EXPECT_GT(most_touching, 60);  // a settled box (120 spheres): the lanes ran
+  EXPECT_EQ(one.state_hash(), plain.state_hash());
+  EXPECT_EQ(two.state_hash(), plain.state_hash());
+}
+
+TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
+  // Random touching pairs (each its own two bodies, spheres and clumps, springs loaded or not,
+  // sliding or sticking, spinning or still) through both builds of the kernel.
+  const lanes::Kernel best = lanes::kernel(), base = lanes::baseline_kernel();
+  if (best == base) GTEST_SKIP() << "this processor has no AVX2: one build only";
+  Rng rng(17);
+  const int n = 4000;
+  std::vector<double> sub_x(6 * n), sub_r(2 * n), x(6 * n), v(6 * n), w(6 * n), inv_I(2 * n), star(2 * n);
+  std::vector<int> sub_body(2 * n), species(2 * n), ij(2 * n), pairs(n);
+  std::vector<char> single(2 * n);
+  std::vector<double> hist(6 * n, 0.0);
+  std::vector<lanes::LawConstants> law(4);
+  for (int k = 0; k < 4; ++k) law[k] = {1e7 * (1 + k), 0.3, 4e6, 0.2 + 0.3 * (k % 2), 0.1 * k, k == 0 ? 0.0 : 1.0};
+  for (int p = 0; p < n; ++p) {
+    const int i = 2 * p, j = 2 * p + 1;
+    ij[2 * p] = i;
+    ij[2 * p + 1] = j;
+    pairs[p] = p;
+    sub_r[i] = rng.uniform(0.002, 0.005);
+    sub_r[j] = rng.uniform(0.002, 0.005);
+    const Vec3 nrm = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Vec3 xi(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const Vec3 xj = xi - (sub_r[i] + sub_r[j] - rng.uniform(1e-8, 1e-4)) * nrm;
+    for (int s : {i, j}) {
+      const Vec3& c = s == i ? xi : xj;
+      sub_body[s] = s;
+      species[s] = rng.uniform(0, 1) < 0.5 ? 0 : 1;
+      single[s] = rng.uniform(0, 1) < 0.5;
+      const Vec3 body = single[s] ? c : Vec3(c + Vec3(rng.uniform(-3e-3, 3e-3), rng.uniform(-3e-3, 3e-3), 0.0));
+      for (int a = 0; a < 3; ++a) {
+        sub_x[3 * s + a] = c[a];
+        x[3 * s + a] = body[a];
+        v[3 * s + a] = rng.uniform(-0.5, 0.5);
+        w[3 * s + a] = rng.uniform(0, 1) < 0.1 ? 0.0 : rng.uniform(-50, 50);
+      }
+      inv_I[s] = rng.uniform(1e5, 1e7);
+    }
+    star[2 * p] = sub_r[i] * sub_r[j] / (sub_r[i] + sub_r[j]);
+    star[2 * p + 1] = rng.uniform(1e-5, 1e-3);
+    if (rng.uniform(0, 1) < 0.7) {
+      for (int a = 0; a < 3; ++a) hist[6 * p + a] = rng.uniform(-1e-4, 1e-4);
+    }
+  }
+  lanes::Arrays arrays;
+  arrays.sub_x = sub_x.data();
+  arrays.sub_r = sub_r.data();
+  arrays.sub_body = sub_body.data();
+  arrays.x = x.data();
+  arrays.v = v.data();
+  arrays.w = w.data();
+  arrays.single_sphere = single.data();
+  arrays.inv_I_min = inv_I.data();
+  arrays.species = species.data();
+  arrays.pair_ij = ij.data();
+  arrays.pair_star = star.data();
+  arrays.law = law.data();
+  arrays.n_species = 2;
+  arrays.dt = 1e-5;
+  for (int lever = 0; lever < 3; ++lever) {
+    arrays.lever = lever;
+    std::vector<double> hist_a = hist, hist_b = hist, res_a(9 * n, -1.0), res_b(9 * n, -2.0);
+    arrays.hist = hist_a.data();
+    arrays.result = res_a.data();
+    best(arrays, pairs.data(), n);
+    arrays.hist = hist_b.data();
+    arrays.result = res_b.data();
+    base(arrays, pairs.data(), n);
+    EXPECT_EQ(std::memcmp(hist_a.data(), hist_b.data(), hist_a.size() * sizeof(double)), 0) << lever;
+    EXPECT_EQ(std::memcmp(res_a.data(), res_b.data(), res_a.size() * sizeof(double)), 0) << lever;
+    int written = 0;  // every pair's result slot
+    for (int p = 0; p < n; ++p) written += res_a[9 * p] != -1.0 && res_a[9 * p + 8] != -1.0;
+    EXPECT_EQ(written, n) << lever;
+  }
+}
+
+}  // namespace
+}  // namespace demcal::dem
