@@ -99,6 +99,22 @@ void World::update_omega_rigid(int b) {
 
 namespace {
 
+/// The lanes' constants of a contact whose law they serve (Hertz, EDEM, Mindlin, cdt or no
+/// rolling, no cohesion: lanes.h); false when they do not serve it.
+bool lane_constants(const ContactConstants& c, lanes::LawConstants& out) {
+  static_assert(NormalModels::size == 1 && DampingModels::size == 1 && TangentialModels::size == 1,
+                "the lanes (dem/contact/lanes_kernel.inc) know one row of these kinds");
+  static const int cdt = model_index(Kind::kRolling, "cdt");
+  const int rolling = c[Kind::kRolling].model;
+  out = {c[Kind::kNormal].k[0], c[Kind::kDamping].k[0], c[Kind::kTangential].k[0], c[Kind::kTangential].k[1],
+         rolling == cdt ? c[Kind::kRolling].k[0] : 0.0, rolling == cdt ? 1.0 : 0.0};
+  return c[Kind::kCohesion].model < 0 && (rolling < 0 || rolling == cdt);
+}
+
+/// Wall contacts a thread hands to the lanes at once (its buffers hold this many, and a
+/// sub-sphere's walls more).
+constexpr int kWallChunk = 256;
+
 /// The rolling lever arm to the centre of mass: |arm|, or for a sphere (arm −(r − δ/2) n̂)
 /// r − δ/2 without the square root.
 double lever_to_centre(bool sphere, double r, double delta, const Vec3& arm) {
@@ -193,26 +209,16 @@ void World::finalize() {
     const int row = pair_constants_[k][Kind::kRolling].model;
     pair_needs_I_roll_[k] = row >= 0 && rows(Kind::kRolling)[row]->uses_rolling_inertia;
   }
-  // The species pairs the four-lane law serves: Hertz, EDEM, Mindlin, cdt or no rolling, no
-  // cohesion (the only rows of the first three kinds; lanes.h).
-  static_assert(NormalModels::size == 1 && DampingModels::size == 1 && TangentialModels::size == 1,
-                "the lanes (dem/contact/lanes_kernel.inc) know one row of these kinds");
-  const int cdt = model_index(Kind::kRolling, "cdt");
+  // The species pairs (and walls) the four-lane law serves.
   lane_law_.assign(pair_constants_.size(), lanes::LawConstants{});
   lane_ok_.assign(pair_constants_.size(), 0);
   lanes_all_ = true;
   bool lanes_any = false;
   for (size_t k = 0; k < pair_constants_.size(); ++k) {
-    const ContactConstants& c = pair_constants_[k];
-    const int rolling = c[Kind::kRolling].model;
-    lane_ok_[k] = c[Kind::kCohesion].model < 0 && (rolling < 0 || rolling == cdt);
+    lane_ok_[k] = lane_constants(pair_constants_[k], lane_law_[k]);
     lanes_all_ = lanes_all_ && lane_ok_[k];
     lanes_any = lanes_any || lane_ok_[k];
-    lane_law_[k] = {c[Kind::kNormal].k[0], c[Kind::kDamping].k[0], c[Kind::kTangential].k[0],
-                    c[Kind::kTangential].k[1], rolling == cdt ? c[Kind::kRolling].k[0] : 0.0,
-                    rolling == cdt ? 1.0 : 0.0};
   }
-  lanes_kernel_ = def_.contact_lanes && lanes_any ? lanes::kernel() : nullptr;
   const int nw = n_walls();
   wall_constants_.resize(static_cast<size_t>(ns) * nw);
   for (int a = 0; a < ns; ++a) {
@@ -221,6 +227,19 @@ void World::finalize() {
       wall_constants_[a * nw + k] = make_contact_constants(
           def_.materials[def_.species[a].material], def_.materials[wm],
           def_.interactions.get_wall(a, wm));
+    }
+  }
+  wall_lane_law_.resize(wall_constants_.size());
+  bool walls_all = true;
+  for (size_t k = 0; k < wall_constants_.size(); ++k) walls_all = lane_constants(wall_constants_[k], wall_lane_law_[k]) && walls_all;
+  lanes_ = def_.contact_lanes ? &lanes::kernels() : nullptr;
+  pair_lanes_ = lanes_ && lanes_any;
+  wall_lanes_ = lanes_ && walls_all && nw > 0;
+  if (wall_lanes_) {
+    wall_lanes_by_thread_.resize(static_cast<size_t>(std::max(def_.threads, 1)));
+    for (WallLanes& t : wall_lanes_by_thread_) {
+      t.contacts.resize(kWallChunk + nw + 4);
+      t.out.resize(6 * (kWallChunk + nw + 4));
     }
   }
   compute_time_step();
@@ -239,14 +258,16 @@ void World::finalize() {
   wall_touch_.assign(n, 0);
   wall_near_.assign(n, 0);
   wall_disp_built_.assign(nw, Vec3::Zero());
+  wall_velocity_.resize(nw);
+  for (int k = 0; k < nw; ++k) wall_velocity_[k] = walls_[k].velocity;
   if (nw > 32) throw SimulationError("at most 32 walls are supported");
   const size_t capacity = static_cast<size_t>(n) * 8;
   for (auto* v : {&pair_ij_, &candidates_}) v->reserve(capacity);
   for (auto* v : {&pair_touch_, &touch_scratch_}) v->reserve(capacity);
   for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
   pair_star_.reserve(capacity);
-  if (def_.threads > 1 || lanes_kernel_) pair_result_.reserve(capacity);
-  if (lanes_kernel_) lane_pairs_.reserve(capacity);
+  if (def_.threads > 1 || pair_lanes_) pair_result_.reserve(capacity);
+  if (pair_lanes_) lane_pairs_.reserve(capacity);
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
   for (int b = 0; b < n_bodies(); ++b) {
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + q_[b] * sub_offset_[s];
@@ -505,8 +526,8 @@ void World::rebuild_neighbours() {
       pair_touch_.swap(touch_scratch_);
       pair_hist_.swap(hist_scratch_);
       pair_star_.resize(pair_ij_.size());
-      if (def_.threads > 1 || lanes_kernel_) pair_result_.resize(pair_ij_.size());
-      if (lanes_kernel_) lane_pairs_.resize(pair_ij_.size());
+      if (def_.threads > 1 || pair_lanes_) pair_result_.resize(pair_ij_.size());
+      if (pair_lanes_) lane_pairs_.resize(pair_ij_.size());
       if (def_.threads > 1) index_body_pairs();
       sub_x_built_ = sub_x_;
       ++rebuilds_;
@@ -544,6 +565,40 @@ void World::index_body_pairs() {
   }
 }
 
+lanes::Arrays World::lane_arrays() const {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(ContactHistory) == 6 * sizeof(double) &&
+                    sizeof(PairResult) == 9 * sizeof(double) && sizeof(PairStar) == 2 * sizeof(double) &&
+                    sizeof(std::pair<int, int>) == 2 * sizeof(int),
+                "the lanes read these as plain arrays (lanes.h)");
+  // The kernels write the histories and results through these: the world's own arrays.
+  auto in = [](const auto& v) { return reinterpret_cast<const double*>(v.data()); };
+  auto out = [](const auto& v) { return const_cast<double*>(reinterpret_cast<const double*>(v.data())); };
+  lanes::Arrays a;
+  a.sub_x = in(sub_x_);
+  a.sub_r = sub_r_.data();
+  a.sub_body = sub_body_.data();
+  a.x = in(x_);
+  a.v = in(v_);
+  a.w = in(w_);
+  a.single_sphere = single_sphere_.data();
+  a.inv_I_min = inv_I_min_.data();
+  a.species = species_.data();
+  a.pair_ij = reinterpret_cast<const int*>(pair_ij_.data());
+  a.pair_star = in(pair_star_);
+  a.hist = out(pair_hist_);
+  a.result = out(pair_result_);
+  a.law = lane_law_.data();
+  a.n_species = static_cast<int>(def_.species.size());
+  a.lever = static_cast<int>(def_.lever_arm);
+  a.dt = dt_;
+  a.m = m_.data();
+  a.wall_velocity = in(wall_velocity_);
+  a.wall_law = wall_lane_law_.data();
+  a.wall_hist = out(wall_hist_);
+  a.n_walls = n_walls();
+  return a;
+}
+
 void World::pair_forces() {
   // One thread adds each touching pair's force and torques to its bodies as it goes; several
   // store them in the pair's result slot for gather_forces. Either way the additions happen in pair
@@ -555,7 +610,7 @@ void World::pair_forces() {
   const int ns = static_cast<int>(def_.species.size());
   const LeverArm lever = def_.lever_arm;
   const double dt = dt_;
-  const bool direct = def_.threads <= 1 && !lanes_kernel_;
+  const bool direct = def_.threads <= 1 && !pair_lanes_;
   auto touching = [&](int p) __attribute__((always_inline)) {  // the distance test; resets a pair that parted
     const auto [i, j] = pair_ij_[p];
     const double reach = sub_r_[i] + sub_r_[j];
@@ -617,7 +672,7 @@ void World::pair_forces() {
       pair_result_[p] = {r.force, torque_i, torque_j};
     }
   };
-  if (!lanes_kernel_) {
+  if (!pair_lanes_) {
     if (direct) {
       for (int p = 0; p < np; ++p) {
         if (touching(p)) law(p);
@@ -647,29 +702,7 @@ void World::pair_forces() {
     }
   }
   const int n4 = n & ~3;
-  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(ContactHistory) == 6 * sizeof(double) &&
-                    sizeof(PairResult) == 9 * sizeof(double) && sizeof(PairStar) == 2 * sizeof(double) &&
-                    sizeof(std::pair<int, int>) == 2 * sizeof(int),
-                "the lanes read these as plain arrays (lanes.h)");
-  lanes::Arrays a;
-  a.sub_x = sub_x_.data()->data();
-  a.sub_r = sub_r_.data();
-  a.sub_body = sub_body_.data();
-  a.x = x_.data()->data();
-  a.v = v_.data()->data();
-  a.w = w_.data()->data();
-  a.single_sphere = single_sphere_.data();
-  a.inv_I_min = inv_I_min_.data();
-  a.species = species_.data();
-  a.pair_ij = &pair_ij_.data()->first;
-  a.pair_star = &pair_star_.data()->R_star;
-  a.hist = pair_hist_.data()->delta_t.data();
-  a.result = pair_result_.data()->force.data();
-  a.law = lane_law_.data();
-  a.n_species = ns;
-  a.lever = static_cast<int>(lever);
-  a.dt = dt;
-  lanes_kernel_(a, listed, n4);
+  lanes_->pairs(lane_arrays(), listed, n4);
   for (int k = n4; k < n; ++k) law(listed[k]);
   if (def_.threads > 1) return;  // gather_forces adds them
   for (int p = 0; p < np; ++p) {
@@ -677,7 +710,69 @@ void World::pair_forces() {
   }
 }
 
+void World::wall_forces_lanes() {
+  // A thread's share of the sub-spheres: each one's walls queried and tested in wall order, the
+  // touching ones listed; every kWallChunk contacts (at a sub-sphere's end) the lanes run them
+  // and each sub-sphere sums its walls' results in wall order, as wall_forces does one by one.
+  const int n = n_subs(), nw = n_walls();
+  const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+  const int s0 = static_cast<int>(static_cast<std::int64_t>(n) * t / nt);
+  const int s1 = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / nt);
+  WallLanes& buf = wall_lanes_by_thread_[t];
+  lanes::WallContact* listed = buf.contacts.data();
+  const lanes::Arrays a = lane_arrays();
+  int m = 0;
+  auto flush = [&] {
+    if (m == 0) return;
+    const int m4 = (m + 3) & ~3;
+    for (int q = m; q < m4; ++q) listed[q] = listed[m - 1];  // the same contact again: the same writes
+    lanes_->walls(a, listed, buf.out.data(), m4);
+    for (int q = 0; q < m;) {
+      const int s = listed[q].sub;
+      Vec3 F_sum = Vec3::Zero(), T_sum = Vec3::Zero();
+      std::uint32_t touch = 0;
+      for (; q < m && listed[q].sub == s; ++q) {
+        const double* r = &buf.out[6 * q];
+        F_sum += Vec3(r[0], r[1], r[2]);
+        T_sum += Vec3(r[3], r[4], r[5]);
+        touch |= 1u << listed[q].wall;
+      }
+      wall_force_[s] = F_sum;
+      wall_torque_[s] = T_sum;
+      wall_touch_[s] = touch;
+    }
+    m = 0;
+  };
+  for (int s = s0; s < s1; ++s) {
+    const std::uint32_t near = wall_near_[s];
+    if (near == 0 && wall_touch_[s] == 0) continue;
+    wall_touch_[s] = 0;  // until its contacts are summed
+    const double r = sub_r_[s];
+    for (int k = 0; k < nw; ++k) {
+      ContactHistory& h = wall_hist_[static_cast<size_t>(s) * nw + k];
+      if (!(near & (1u << k))) {
+        h = ContactHistory{};
+        continue;
+      }
+      const WallHit hit = walls_[k].query(sub_x_[s]);
+      if (hit.distance >= r || hit.distance <= -r) {
+        h = ContactHistory{};
+        continue;
+      }
+      listed[m++] = {s, k, {hit.normal.x(), hit.normal.y(), hit.normal.z(), hit.distance}};
+    }
+    if (m >= kWallChunk) flush();
+  }
+  flush();
+#pragma omp barrier
+  if (def_.threads <= 1) add_wall_results();  // else gather_forces adds them after the pairs
+}
+
 void World::wall_forces() {
+  if (wall_lanes_) {
+    wall_forces_lanes();
+    return;
+  }
   const int n = n_subs();
   const int nw = n_walls();
   const bool lever_com = def_.lever_arm == LeverArm::kCentreOfMass;
@@ -791,6 +886,7 @@ void World::step_team(std::exception_ptr& error) {
 void World::step() {
   DEMCAL_ASSERT(finalized_, "step before finalize");
   for (Wall& w : walls_) w.displacement += dt_ * w.velocity;
+  for (int k = 0; k < n_walls(); ++k) wall_velocity_[k] = walls_[k].velocity;
   if (def_.threads > 1) {
     // One team per step: kick and drift, the skin check, pairs and walls, and each body's sum
     // and second half kick are shared out; only a neighbour rebuild runs on one thread.

@@ -222,7 +222,17 @@ class World {
   std::vector<lanes::LawConstants> lane_law_;      // n_species²: the lanes' constants
   std::vector<char> lane_ok_;                      // n_species²: the lanes serve this species pair
   bool lanes_all_ = false;                         // they serve every species pair
-  lanes::Kernel lanes_kernel_ = nullptr;           // null: every pair one at a time
+  std::vector<lanes::LawConstants> wall_lane_law_; // n_species × n_walls
+  const lanes::Kernels* lanes_ = nullptr;          // the lanes' build; null: none
+  bool pair_lanes_ = false;                        // pairs through the lanes (some species pair is served)
+  bool wall_lanes_ = false;                        // walls through the lanes (every species and wall is served)
+  struct WallLanes {                               // a thread's wall contacts, a chunk at a time
+    std::vector<lanes::WallContact> contacts;
+    std::vector<double> out;
+  };
+  std::vector<WallLanes> wall_lanes_by_thread_;
+  lanes::Arrays lane_arrays() const;               // the lanes' view of the arrays as they are now
+  void wall_forces_lanes();                        // wall_forces through the lanes
   std::vector<Wall> walls_;
 
   // Body state (hot).
@@ -261,6 +271,7 @@ class World {
   std::vector<std::uint32_t> wall_touch_;       // per sub-sphere, bit k = touches wall k
   std::vector<std::uint32_t> wall_near_;        // per sub-sphere, bit k = within reach + skin at the last build
   std::vector<Vec3> wall_disp_built_;           // wall displacements at the last build
+  std::vector<Vec3> wall_velocity_;             // the walls' velocities this step, for the lanes
 
   // Stable numbering (ids, in add order) against storage slots (spatial order).
   std::vector<int> body_slot_, body_id_;     // id → slot, slot → id

@@ -46,17 +46,35 @@ struct Arrays {
   double* result = nullptr;
   const LawConstants* law = nullptr;  ///< n_species² entries
   int n_species = 0;
+  // Walls (the wall kernel only).
+  const double* m = nullptr;              ///< body masses
+  const double* wall_velocity = nullptr;  ///< three per wall
+  const LawConstants* wall_law = nullptr; ///< n_species × n_walls entries
+  double* wall_hist = nullptr;            ///< six per sub-sphere and wall, as ContactHistory
+  int n_walls = 0;
   int lever = 0;  ///< LeverArm as int: 0 centre of mass, 1 sub-sphere radius, 2 effective radius
   double dt = 0;
 };
 
-/// Computes the touching pairs pairs[0..n) (n a multiple of 4, every pair touching and of a
-/// species pair the lanes serve): each pair's history and result slot.
-using Kernel = void (*)(const Arrays& a, const int* pairs, int n);
+/// A sub-sphere touching a wall: the wall's query (WallHit's normal, then its distance).
+struct WallContact {
+  int sub = 0, wall = 0;
+  double hit[4] = {0, 0, 0, 0};
+};
+
+struct Kernels {
+  /// Computes the touching pairs pairs[0..n) (n a multiple of 4, every pair touching and of a
+  /// species pair the lanes serve): each pair's history and result slot.
+  void (*pairs)(const Arrays& a, const int* pairs, int n) = nullptr;
+  /// Computes the wall contacts c[0..n) (n a multiple of 4; a contact may be repeated to fill
+  /// the last four): their histories, and out[6 k ...] = the force on the sub-sphere's body and
+  /// its torque about the centre of mass, rolling resistance included.
+  void (*walls)(const Arrays& a, const WallContact* c, double* out, int n) = nullptr;
+};
 
 /// The build for this processor: AVX2 where it has it, else the baseline one.
-Kernel kernel();
+const Kernels& kernels();
 /// The baseline build (for tests that compare the two).
-Kernel baseline_kernel();
+const Kernels& baseline_kernels();
 
 }  // namespace demcal::dem::lanes

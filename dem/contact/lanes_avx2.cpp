@@ -11,7 +11,10 @@ namespace {
 #include "dem/contact/lanes_kernel.inc"
 }  // namespace
 
-void run_avx2(const Arrays& a, const int* pairs, int n) { run_lanes(a, pairs, n); }
+const Kernels& avx2_kernels() {
+  static const Kernels k{&run_pairs, &run_walls};
+  return k;
+}
 
 }  // namespace demcal::dem::lanes
 #endif

@@ -8,20 +8,23 @@
 namespace demcal::dem::lanes {
 
 #if defined(__x86_64__)
-void run_avx2(const Arrays& a, const int* pairs, int n);  // lanes_avx2.cpp
+const Kernels& avx2_kernels();  // lanes_avx2.cpp
 #endif
 
 namespace {
 #include "dem/contact/lanes_kernel.inc"
 }  // namespace
 
-Kernel baseline_kernel() { return &run_lanes; }
+const Kernels& baseline_kernels() {
+  static const Kernels k{&run_pairs, &run_walls};
+  return k;
+}
 
-Kernel kernel() {
+const Kernels& kernels() {
 #if defined(__x86_64__)
-  if (__builtin_cpu_supports("avx2")) return &run_avx2;
+  if (__builtin_cpu_supports("avx2")) return avx2_kernels();
 #endif
-  return &run_lanes;
+  return baseline_kernels();
 }
 
 }  // namespace demcal::dem::lanes

@@ -55,86 +55,55 @@ struct V3 {
   }
 }
 
-template <int kLever>
-[[gnu::always_inline]] inline void four_pairs(const demcal::dem::lanes::Arrays& A, const int* P) {
-  int I[4], J[4], BI[4], BJ[4];
-  const demcal::dem::lanes::LawConstants* L[4];
-  for (int l = 0; l < 4; ++l) {
-    I[l] = A.pair_ij[2 * P[l]];
-    J[l] = A.pair_ij[2 * P[l] + 1];
-    BI[l] = A.sub_body[I[l]];
-    BJ[l] = A.sub_body[J[l]];
-    L[l] = &A.law[A.species[BI[l]] * A.n_species + A.species[BJ[l]]];
-  }
-  auto constant = [&](double demcal::dem::lanes::LawConstants::*k) {
-    return D4{L[0]->*k, L[1]->*k, L[2]->*k, L[3]->*k};
-  };
+using demcal::dem::lanes::Arrays;
+using demcal::dem::lanes::LawConstants;
+using demcal::dem::lanes::WallContact;
+
+/// The constant `k` of each lane's species pair.
+[[gnu::always_inline]] inline D4 constant(const LawConstants* const* L, double LawConstants::*k) {
+  return D4{L[0]->*k, L[1]->*k, L[2]->*k, L[3]->*k};
+}
+
+/// What the law needs beyond the constants: ContactGeometry's fields, ω_i − ω_j for the rolling
+/// row (ω_i on a wall) and the spring δ_t, read and written.
+struct LawInput {
+  V3 n;
+  D4 delta, R_star, m_star;
+  V3 v_rel, w_rel;
+  D4 lever_i, lever_j, inv_I_i, inv_I_j;
+};
+struct LawOutput {
+  V3 force, roll_i, roll_j;
+};
+
+/// compute_contact (model.h) for the rows the lanes serve.
+[[gnu::always_inline]] inline LawOutput law(const LawConstants* const* L, const LawInput& g, V3& dt_spring, D4 dt) {
   const D4 zero = splat(0.0);
-
-  // Geometry (World::pair_forces).
-  const V3 xi = gather3(A.sub_x, I), xj = gather3(A.sub_x, J);
-  const D4 r_i = gather(A.sub_r, I, 1, 0), r_j = gather(A.sub_r, J, 1, 0);
-  const V3 d = xi - xj;
-  const D4 reach = r_i + r_j;
-  const D4 dist = sqrt4(dot(d, d));
-  const V3 n = (splat(1.0) / dist) * d;  // d * (1 / dist)
-  const D4 delta = reach - dist;
-  const D4 R_star = gather(A.pair_star, P, 2, 0), m_star = gather(A.pair_star, P, 2, 1);
-  const D4 r_less = r_i - splat(0.5) * delta;  // r_i − δ/2
-  const V3 c = xi - r_less * n;                // contact point
-  const V3 arm_i = c - gather3(A.x, BI), arm_j = c - gather3(A.x, BJ);
-  const V3 w_i = gather3(A.w, BI), w_j = gather3(A.w, BJ);
-  const V3 v_rel = (gather3(A.v, BI) + cross(w_i, arm_i)) - (gather3(A.v, BJ) + cross(w_j, arm_j));
-  D4 lever_i, lever_j;
-  if constexpr (kLever == 0) {  // lever_to_centre: r − δ/2 for a sphere, |arm| for a clump
-    const M4 sphere_i = M4{A.single_sphere[BI[0]], A.single_sphere[BI[1]], A.single_sphere[BI[2]],
-                           A.single_sphere[BI[3]]} != 0;
-    const M4 sphere_j = M4{A.single_sphere[BJ[0]], A.single_sphere[BJ[1]], A.single_sphere[BJ[2]],
-                           A.single_sphere[BJ[3]]} != 0;
-    const D4 r_less_j = r_j - splat(0.5) * delta;
-    lever_i = r_less;
-    lever_j = r_less_j;
-    if (!(sphere_i[0] && sphere_i[1] && sphere_i[2] && sphere_i[3])) {
-      lever_i = pick(sphere_i, r_less, sqrt4(dot(arm_i, arm_i)));
-    }
-    if (!(sphere_j[0] && sphere_j[1] && sphere_j[2] && sphere_j[3])) {
-      lever_j = pick(sphere_j, r_less_j, sqrt4(dot(arm_j, arm_j)));
-    }
-  } else if constexpr (kLever == 1) {
-    lever_i = r_i;
-    lever_j = r_j;
-  } else {
-    lever_i = lever_j = R_star;
-  }
-  const D4 inv_I_i = gather(A.inv_I_min, BI, 1, 0), inv_I_j = gather(A.inv_I_min, BJ, 1, 0);
-
   // Hertz (normal_hertz.h), with the root Mindlin shares.
-  const D4 root = sqrt4(R_star * delta);
-  const D4 S_n = (splat(2.0) * constant(&demcal::dem::lanes::LawConstants::E_star)) * root;
-  const D4 F_el = (S_n * delta) * splat(2.0 / 3.0);
-  // EDEM normal damping (damping_edem.h, model.h).
-  const D4 v_n = dot(v_rel, n);
-  const D4 beta_k = splat(1.8257418583505538) * constant(&demcal::dem::lanes::LawConstants::beta);
-  const D4 gamma_n = beta_k * sqrt4(S_n * m_star);
+  const D4 root = sqrt4(g.R_star * g.delta);
+  const D4 S_n = (splat(2.0) * constant(L, &LawConstants::E_star)) * root;
+  const D4 F_el = (S_n * g.delta) * splat(2.0 / 3.0);
+  // EDEM normal damping (damping_edem.h).
+  const D4 v_n = dot(g.v_rel, g.n);
+  const D4 beta_k = splat(1.8257418583505538) * constant(L, &LawConstants::beta);
+  const D4 gamma_n = beta_k * sqrt4(S_n * g.m_star);
   const D4 F_n = F_el - gamma_n * v_n;
 
   // Mindlin (tangential_mindlin.h).
-  const D4 S_t = (splat(8.0) * constant(&demcal::dem::lanes::LawConstants::G_star)) * root;
-  const V3 v_t = v_rel - v_n * n;
-  V3 dt_spring = {gather(A.hist, P, 6, 0), gather(A.hist, P, 6, 1), gather(A.hist, P, 6, 2)};
+  const D4 S_t = (splat(8.0) * constant(L, &LawConstants::G_star)) * root;
+  const V3 v_t = g.v_rel - v_n * g.n;
   const D4 len0 = sqrt4(dot(dt_spring, dt_spring));
   {
-    const V3 turned = dt_spring - dot(dt_spring, n) * n;
+    const V3 turned = dt_spring - dot(dt_spring, g.n) * g.n;
     const D4 len1 = sqrt4(dot(turned, turned));
     const D4 scale = pick(len1 > zero, len0 / len1, zero);
     dt_spring = pick(len0 > zero, scale * turned, dt_spring);
   }
-  const D4 dt = splat(A.dt);
   dt_spring = dt_spring + dt * v_t;
-  const D4 gamma_t = beta_k * sqrt4(S_t * m_star);
+  const D4 gamma_t = beta_k * sqrt4(S_t * g.m_star);
   const V3 F_damp = (-gamma_t) * v_t;
   V3 F_t = (-S_t) * dt_spring + F_damp;
-  const D4 F_max = constant(&demcal::dem::lanes::LawConstants::mu_s) * F_el;
+  const D4 F_max = constant(L, &LawConstants::mu_s) * F_el;
   const D4 F_mag = sqrt4(dot(F_t, F_t));
   const M4 slides = F_mag > F_max;
   if (slides[0] || slides[1] || slides[2] || slides[3]) {
@@ -145,41 +114,142 @@ template <int kLever>
   }
 
   // cdt rolling resistance (rolling_cdt.h); zero where it is off.
-  V3 roll_i{zero, zero, zero}, roll_j{zero, zero, zero};
-  const M4 rolling = constant(&demcal::dem::lanes::LawConstants::rolling) > zero;
+  LawOutput out{F_n * g.n + F_t, {zero, zero, zero}, {zero, zero, zero}};  // the force: model.h
+  const M4 rolling = constant(L, &LawConstants::rolling) > zero;
   if (rolling[0] || rolling[1] || rolling[2] || rolling[3]) {
-    const V3 w_rel = w_i - w_j;
-    const V3 w_roll = w_rel - dot(w_rel, n) * n;
+    const V3 w_roll = g.w_rel - dot(g.w_rel, g.n) * g.n;
     const D4 w_mag = sqrt4(dot(w_roll, w_roll));
-    const D4 rate = dt * (lever_i * inv_I_i + lever_j * inv_I_j);
-    D4 M = constant(&demcal::dem::lanes::LawConstants::mu_r) * F_el;
+    const D4 rate = dt * (g.lever_i * g.inv_I_i + g.lever_j * g.inv_I_j);
+    D4 M = constant(L, &LawConstants::mu_r) * F_el;
     const D4 limit = w_mag / rate;
     M = pick(rate > zero, pick(limit < M, limit, M), M);  // std::min(M, limit)
     const V3 w_hat = (splat(1.0) / w_mag) * w_roll;
     const M4 on = rolling & ~(w_mag <= zero);
-    roll_i = pick(on, ((-M) * lever_i) * w_hat, roll_i);
-    roll_j = pick(on, (M * lever_j) * w_hat, roll_j);
+    out.roll_i = pick(on, ((-M) * g.lever_i) * w_hat, out.roll_i);
+    out.roll_j = pick(on, (M * g.lever_j) * w_hat, out.roll_j);
   }
+  return out;
+}
 
-  // The contact's result (model.h) and the torques about the centres (World::pair_forces).
-  const V3 force = F_n * n + F_t;
-  const V3 torque_i = cross(arm_i, force) + roll_i;
-  const V3 torque_j = cross(arm_j, -force) + roll_j;
+[[gnu::always_inline]] inline M4 all_set(const char* flag, const int* idx) {
+  return M4{flag[idx[0]], flag[idx[1]], flag[idx[2]], flag[idx[3]]} != 0;
+}
+[[gnu::always_inline]] inline bool every(M4 m) { return m[0] && m[1] && m[2] && m[3]; }
+
+/// lever_to_centre (world.cpp): r − δ/2 for a sphere, |arm| for a clump.
+[[gnu::always_inline]] inline D4 lever_to_centre(M4 sphere, D4 r_less, const V3& arm) {
+  return every(sphere) ? r_less : pick(sphere, r_less, sqrt4(dot(arm, arm)));
+}
+
+template <int kLever>
+[[gnu::always_inline]] inline void four_pairs(const Arrays& A, const int* P) {
+  int I[4], J[4], BI[4], BJ[4];
+  const LawConstants* L[4];
+  for (int l = 0; l < 4; ++l) {
+    I[l] = A.pair_ij[2 * P[l]];
+    J[l] = A.pair_ij[2 * P[l] + 1];
+    BI[l] = A.sub_body[I[l]];
+    BJ[l] = A.sub_body[J[l]];
+    L[l] = &A.law[A.species[BI[l]] * A.n_species + A.species[BJ[l]]];
+  }
+  // Geometry (World::pair_forces).
+  LawInput g;
+  const V3 xi = gather3(A.sub_x, I), xj = gather3(A.sub_x, J);
+  const D4 r_i = gather(A.sub_r, I, 1, 0), r_j = gather(A.sub_r, J, 1, 0);
+  const V3 d = xi - xj;
+  const D4 dist = sqrt4(dot(d, d));
+  g.n = (splat(1.0) / dist) * d;  // d * (1 / dist)
+  g.delta = (r_i + r_j) - dist;
+  g.R_star = gather(A.pair_star, P, 2, 0);
+  g.m_star = gather(A.pair_star, P, 2, 1);
+  const D4 r_less = r_i - splat(0.5) * g.delta;  // r_i − δ/2
+  const V3 c = xi - r_less * g.n;                // contact point
+  const V3 arm_i = c - gather3(A.x, BI), arm_j = c - gather3(A.x, BJ);
+  const V3 w_i = gather3(A.w, BI), w_j = gather3(A.w, BJ);
+  g.v_rel = (gather3(A.v, BI) + cross(w_i, arm_i)) - (gather3(A.v, BJ) + cross(w_j, arm_j));
+  g.w_rel = w_i - w_j;
+  if constexpr (kLever == 0) {
+    g.lever_i = lever_to_centre(all_set(A.single_sphere, BI), r_less, arm_i);
+    g.lever_j = lever_to_centre(all_set(A.single_sphere, BJ), r_j - splat(0.5) * g.delta, arm_j);
+  } else if constexpr (kLever == 1) {
+    g.lever_i = r_i;
+    g.lever_j = r_j;
+  } else {
+    g.lever_i = g.lever_j = g.R_star;
+  }
+  g.inv_I_i = gather(A.inv_I_min, BI, 1, 0);
+  g.inv_I_j = gather(A.inv_I_min, BJ, 1, 0);
+  V3 dt_spring = {gather(A.hist, P, 6, 0), gather(A.hist, P, 6, 1), gather(A.hist, P, 6, 2)};
+  const LawOutput r = law(L, g, dt_spring, splat(A.dt));
+  // The torques about the centres (World::pair_forces).
+  const V3 torque_i = cross(arm_i, r.force) + r.roll_i;
+  const V3 torque_j = cross(arm_j, -r.force) + r.roll_j;
   scatter3(A.hist, P, 6, 0, dt_spring);
-  scatter3(A.result, P, 9, 0, force);
+  scatter3(A.result, P, 9, 0, r.force);
   scatter3(A.result, P, 9, 3, torque_i);
   scatter3(A.result, P, 9, 6, torque_j);
 }
 
 template <int kLever>
-void all_pairs(const demcal::dem::lanes::Arrays& a, const int* pairs, int n) {
+[[gnu::always_inline]] inline void four_walls(const Arrays& A, const WallContact* C, double* out) {
+  int S[4], B[4], H[4], K[4];
+  const LawConstants* L[4];
+  for (int l = 0; l < 4; ++l) {
+    S[l] = C[l].sub;
+    K[l] = C[l].wall;
+    B[l] = A.sub_body[S[l]];
+    H[l] = S[l] * A.n_walls + K[l];
+    L[l] = &A.wall_law[A.species[B[l]] * A.n_walls + K[l]];
+  }
+  // Geometry (World::wall_forces).
+  const D4 zero = splat(0.0);
+  LawInput g;
+  auto hit = [&](int a) { return D4{C[0].hit[a], C[1].hit[a], C[2].hit[a], C[3].hit[a]}; };
+  g.n = {hit(0), hit(1), hit(2)};
+  const D4 r = gather(A.sub_r, S, 1, 0);
+  g.delta = r - hit(3);
+  g.R_star = r;
+  g.m_star = gather(A.m, B, 1, 0);
+  const D4 r_less = r - splat(0.5) * g.delta;
+  const V3 c = gather3(A.sub_x, S) - r_less * g.n;
+  const V3 arm = c - gather3(A.x, B);
+  const V3 w = gather3(A.w, B);
+  g.v_rel = (gather3(A.v, B) + cross(w, arm)) - gather3(A.wall_velocity, K);
+  g.w_rel = w;  // ω_i − 0
+  g.lever_i = kLever == 0 ? lever_to_centre(all_set(A.single_sphere, B), r_less, arm) : r;
+  g.lever_j = zero;
+  g.inv_I_i = gather(A.inv_I_min, B, 1, 0);
+  g.inv_I_j = zero;
+  V3 dt_spring = {gather(A.wall_hist, H, 6, 0), gather(A.wall_hist, H, 6, 1), gather(A.wall_hist, H, 6, 2)};
+  const LawOutput res = law(L, g, dt_spring, splat(A.dt));
+  scatter3(A.wall_hist, H, 6, 0, dt_spring);
+  const int lane[4] = {0, 1, 2, 3};
+  scatter3(out, lane, 6, 0, res.force);
+  scatter3(out, lane, 6, 3, cross(arm, res.force) + res.roll_i);
+}
+
+template <int kLever>
+void all_pairs(const Arrays& a, const int* pairs, int n) {
   for (int k = 0; k < n; k += 4) four_pairs<kLever>(a, pairs + k);
 }
 
-void run_lanes(const demcal::dem::lanes::Arrays& a, const int* pairs, int n) {
+template <int kLever>
+void all_walls(const Arrays& a, const WallContact* c, double* out, int n) {
+  for (int k = 0; k < n; k += 4) four_walls<kLever>(a, c + k, out + 6 * k);
+}
+
+void run_pairs(const Arrays& a, const int* pairs, int n) {
   switch (a.lever) {
     case 0: all_pairs<0>(a, pairs, n); break;
     case 1: all_pairs<1>(a, pairs, n); break;
     default: all_pairs<2>(a, pairs, n); break;
+  }
+}
+
+void run_walls(const Arrays& a, const WallContact* c, double* out, int n) {
+  if (a.lever == 0) {
+    all_walls<0>(a, c, out, n);
+  } else {
+    all_walls<1>(a, c, out, n);  // R* = r against a wall: both other arms are r
   }
 }

@@ -1,4 +1,4 @@
-// The pair law four contacts at a time (dem/contact/lanes.h) is the same bits as one at a time:
+// The contact law four contacts at a time (dem/contact/lanes.h: pairs and walls) is the same bits as one at a time:
 // whole runs with and without the lanes end in the same state, for every lever arm, for spheres
 // and clumps, on one thread and two, with species pairs the lanes do not serve (cohesion, the
 // EPSD spring) mixed in; and the AVX2 build of the kernel gives the baseline build's bits.
@@ -121,9 +121,9 @@ TEST(Lanes, MixedTableHasTheSameBits) {
 
 TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
   // Random touching pairs (each its own two bodies, spheres and clumps, springs loaded or not,
-  // sliding or sticking, spinning or still) through both builds of the kernel.
-  const lanes::Kernel best = lanes::kernel(), base = lanes::baseline_kernel();
-  if (best == base) GTEST_SKIP() << "this processor has no AVX2: one build only";
+  // sliding or sticking, spinning or still) and wall contacts through both builds of the kernels.
+  const lanes::Kernels &best = lanes::kernels(), &base = lanes::baseline_kernels();
+  if (&best == &base) GTEST_SKIP() << "this processor has no AVX2: one build only";
   Rng rng(17);
   const int n = 4000;
   std::vector<double> sub_x(6 * n), sub_r(2 * n), x(6 * n), v(6 * n), w(6 * n), inv_I(2 * n), star(2 * n);
@@ -177,15 +177,36 @@ TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
   arrays.law = law.data();
   arrays.n_species = 2;
   arrays.dt = 1e-5;
+  // The same sub-spheres against two walls: each sub-sphere i of a pair touches wall p % 2.
+  std::vector<double> mass(2 * n), wall_velocity = {0.0, 0.0, 0.0, 0.0, 0.0, 0.05};
+  std::vector<lanes::WallContact> contacts(n);
+  for (int p = 0; p < n; ++p) {
+    mass[2 * p] = mass[2 * p + 1] = rng.uniform(1e-5, 1e-3);
+    const Vec3 nrm = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    contacts[p] = {2 * p, p % 2, {nrm.x(), nrm.y(), nrm.z(), sub_r[2 * p] - rng.uniform(1e-8, 1e-4)}};
+  }
+  arrays.m = mass.data();
+  arrays.wall_velocity = wall_velocity.data();
+  arrays.wall_law = law.data();  // two species × two walls
+  arrays.n_walls = 2;
   for (int lever = 0; lever < 3; ++lever) {
     arrays.lever = lever;
     std::vector<double> hist_a = hist, hist_b = hist, res_a(9 * n, -1.0), res_b(9 * n, -2.0);
+    std::vector<double> wall_hist_a(6 * 2 * (2 * n), 0.0), wall_out_a(6 * n, -1.0);
+    for (size_t k = 0; k < wall_hist_a.size(); k += 6) wall_hist_a[k] = k % 5 ? rng.uniform(-1e-4, 1e-4) : 0.0;
+    std::vector<double> wall_hist_b = wall_hist_a, wall_out_b(6 * n, -2.0);
     arrays.hist = hist_a.data();
     arrays.result = res_a.data();
-    best(arrays, pairs.data(), n);
+    arrays.wall_hist = wall_hist_a.data();
+    best.pairs(arrays, pairs.data(), n);
+    best.walls(arrays, contacts.data(), wall_out_a.data(), n);
     arrays.hist = hist_b.data();
     arrays.result = res_b.data();
-    base(arrays, pairs.data(), n);
+    arrays.wall_hist = wall_hist_b.data();
+    base.pairs(arrays, pairs.data(), n);
+    base.walls(arrays, contacts.data(), wall_out_b.data(), n);
+    EXPECT_EQ(std::memcmp(wall_hist_a.data(), wall_hist_b.data(), wall_hist_a.size() * sizeof(double)), 0) << lever;
+    EXPECT_EQ(std::memcmp(wall_out_a.data(), wall_out_b.data(), wall_out_a.size() * sizeof(double)), 0) << lever;
     EXPECT_EQ(std::memcmp(hist_a.data(), hist_b.data(), hist_a.size() * sizeof(double)), 0) << lever;
     EXPECT_EQ(std::memcmp(res_a.data(), res_b.data(), res_a.size() * sizeof(double)), 0) << lever;
     int written = 0;  // every pair's result slot
