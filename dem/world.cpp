@@ -267,7 +267,7 @@ void World::finalize() {
   for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
   pair_star_.reserve(capacity);
   if (def_.threads > 1 || pair_lanes_) pair_result_.reserve(capacity);
-  if (pair_lanes_) lane_pairs_.reserve(capacity);
+  if (pair_lanes_) lane_pairs_.reserve(capacity + 4 * static_cast<size_t>(std::max(def_.threads, 1)));
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
   for (int b = 0; b < n_bodies(); ++b) {
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + q_[b] * sub_offset_[s];
@@ -527,7 +527,7 @@ void World::rebuild_neighbours() {
       pair_hist_.swap(hist_scratch_);
       pair_star_.resize(pair_ij_.size());
       if (def_.threads > 1 || pair_lanes_) pair_result_.resize(pair_ij_.size());
-      if (pair_lanes_) lane_pairs_.resize(pair_ij_.size());
+      if (pair_lanes_) lane_pairs_.resize(pair_ij_.size() + 4 * static_cast<size_t>(std::max(def_.threads, 1)));
       if (def_.threads > 1) index_body_pairs();
       sub_x_built_ = sub_x_;
       ++rebuilds_;
@@ -690,21 +690,43 @@ void World::pair_forces() {
   const int t = omp_get_thread_num(), nt = omp_get_num_threads();
   const int p0 = static_cast<int>(static_cast<std::int64_t>(np) * t / nt);
   const int p1 = static_cast<int>(static_cast<std::int64_t>(np) * (t + 1) / nt);
-  int* listed = lane_pairs_.data() + p0;
+  // Each thread's list has room for its share and three more (lane_pairs_ holds np + 4 threads).
+  int* listed = lane_pairs_.data() + p0 + 4 * t;
   int n = 0;
-  for (int p = p0; p < p1; ++p) {
-    if (!touching(p)) continue;
-    pair_touch_[p] = 1;
-    if (lanes_all_ || lane_ok_[species_[sub_body_[pair_ij_[p].first]] * ns + species_[sub_body_[pair_ij_[p].second]]]) {
-      listed[n++] = p;
-    } else {
-      law(p);
+  if (lanes_all_) {  // every touching pair to the lanes: listed without a branch
+    for (int p = p0; p < p1; ++p) {
+      const auto [i, j] = pair_ij_[p];
+      const double reach = sub_r_[i] + sub_r_[j];
+      const bool touches = (sub_x_[i] - sub_x_[j]).squaredNorm() < reach * reach;
+      if (!touches && pair_touch_[p]) pair_hist_[p] = ContactHistory{};
+      pair_touch_[p] = touches;
+      listed[n] = p;
+      n += touches;
+    }
+  } else {
+    for (int p = p0; p < p1; ++p) {
+      if (!touching(p)) continue;
+      pair_touch_[p] = 1;
+      if (lane_ok_[species_[sub_body_[pair_ij_[p].first]] * ns + species_[sub_body_[pair_ij_[p].second]]]) {
+        listed[n++] = p;
+      } else {
+        law(p);
+      }
     }
   }
-  const int n4 = n & ~3;
-  lanes_->pairs(lane_arrays(), listed, n4);
-  for (int k = n4; k < n; ++k) law(listed[k]);
+  if (n > 0) {  // the last group of four filled with the last pair again: the same writes
+    const int n4 = (n + 3) & ~3;
+    for (int k = n; k < n4; ++k) listed[k] = listed[n - 1];
+    lanes_->pairs(lane_arrays(), listed, n4);
+  }
   if (def_.threads > 1) return;  // gather_forces adds them
+  if (lanes_all_) {  // the list is every touching pair, in pair order
+    for (int k = 0; k < n; ++k) {
+      const int p = listed[k];
+      add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
+    }
+    return;
+  }
   for (int p = 0; p < np; ++p) {
     if (pair_touch_[p]) add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
   }
