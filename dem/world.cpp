@@ -694,12 +694,18 @@ void World::pair_forces() {
   int* listed = lane_pairs_.data() + p0 + 4 * t;
   int n = 0;
   if (lanes_all_) {  // every touching pair to the lanes: listed without a branch
+    // The arrays in locals: a store through the char flags could alias the vectors' own pointers.
+    const std::pair<int, int>* ij = pair_ij_.data();
+    const double* r = sub_r_.data();
+    const Vec3* x = sub_x_.data();
+    char* touch = pair_touch_.data();
+    ContactHistory* hist = pair_hist_.data();
     for (int p = p0; p < p1; ++p) {
-      const auto [i, j] = pair_ij_[p];
-      const double reach = sub_r_[i] + sub_r_[j];
-      const bool touches = (sub_x_[i] - sub_x_[j]).squaredNorm() < reach * reach;
-      if (!touches && pair_touch_[p]) pair_hist_[p] = ContactHistory{};
-      pair_touch_[p] = touches;
+      const auto [i, j] = ij[p];
+      const double reach = r[i] + r[j];
+      const bool touches = (x[i] - x[j]).squaredNorm() < reach * reach;
+      if (touch[p] > touches) hist[p] = ContactHistory{};  // parted: one test, seldom true
+      touch[p] = touches;
       listed[n] = p;
       n += touches;
     }
