@@ -238,8 +238,8 @@ void World::finalize() {
   if (wall_lanes_) {
     wall_lanes_by_thread_.resize(static_cast<size_t>(std::max(def_.threads, 1)));
     for (WallLanes& t : wall_lanes_by_thread_) {
-      t.contacts.resize(kWallChunk + nw + 4);
-      t.out.resize(6 * (kWallChunk + nw + 4));
+      t.contacts.resize(kWallChunk + nw + lanes::kWidth);
+      t.out.resize(6 * (kWallChunk + nw + lanes::kWidth));
     }
   }
   compute_time_step();
@@ -267,7 +267,7 @@ void World::finalize() {
   for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
   pair_star_.reserve(capacity);
   if (def_.threads > 1 || pair_lanes_) pair_result_.reserve(capacity);
-  if (pair_lanes_) lane_pairs_.reserve(capacity + 4 * static_cast<size_t>(std::max(def_.threads, 1)));
+  if (pair_lanes_) lane_pairs_.reserve(capacity + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
   for (int b = 0; b < n_bodies(); ++b) {
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + q_[b] * sub_offset_[s];
@@ -527,7 +527,7 @@ void World::rebuild_neighbours() {
       pair_hist_.swap(hist_scratch_);
       pair_star_.resize(pair_ij_.size());
       if (def_.threads > 1 || pair_lanes_) pair_result_.resize(pair_ij_.size());
-      if (pair_lanes_) lane_pairs_.resize(pair_ij_.size() + 4 * static_cast<size_t>(std::max(def_.threads, 1)));
+      if (pair_lanes_) lane_pairs_.resize(pair_ij_.size() + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
       if (def_.threads > 1) index_body_pairs();
       sub_x_built_ = sub_x_;
       ++rebuilds_;
@@ -690,8 +690,8 @@ void World::pair_forces() {
   const int t = omp_get_thread_num(), nt = omp_get_num_threads();
   const int p0 = static_cast<int>(static_cast<std::int64_t>(np) * t / nt);
   const int p1 = static_cast<int>(static_cast<std::int64_t>(np) * (t + 1) / nt);
-  // Each thread's list has room for its share and three more (lane_pairs_ holds np + 4 threads).
-  int* listed = lane_pairs_.data() + p0 + 4 * t;
+  // Each thread's list has room for its share and a group more (lane_pairs_ holds np + kWidth × threads).
+  int* listed = lane_pairs_.data() + p0 + lanes::kWidth * t;
   int n = 0;
   if (lanes_all_) {  // every touching pair to the lanes: listed without a branch
     // The arrays in locals: a store through the char flags could alias the vectors' own pointers.
@@ -721,7 +721,7 @@ void World::pair_forces() {
     }
   }
   if (n > 0) {  // the last group of four filled with the last pair again: the same writes
-    const int n4 = (n + 3) & ~3;
+    const int n4 = (n + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
     for (int k = n; k < n4; ++k) listed[k] = listed[n - 1];
     lanes_->pairs(lane_arrays(), listed, n4);
   }
@@ -752,7 +752,7 @@ void World::wall_forces_lanes() {
   int m = 0;
   auto flush = [&] {
     if (m == 0) return;
-    const int m4 = (m + 3) & ~3;
+    const int m4 = (m + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
     for (int q = m; q < m4; ++q) listed[q] = listed[m - 1];  // the same contact again: the same writes
     lanes_->walls(a, listed, buf.out.data(), m4);
     for (int q = 0; q < m;) {

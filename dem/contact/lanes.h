@@ -16,6 +16,10 @@
 
 namespace demcal::dem::lanes {
 
+/// Contacts computed together (eight, two groups of four interleaved, ran 1.5-1.9 times slower
+/// on AVX2: its 16 registers spill; docs/BENCHMARKS.md §14).
+inline constexpr int kWidth = 4;
+
 /// The law's constants of one species pair (ContactConstants' slots, in plain form).
 struct LawConstants {
   double E_star = 0;  ///< Hertz: effective Young's modulus (unit: Pa)

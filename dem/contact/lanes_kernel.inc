@@ -3,6 +3,7 @@
 // line of World::pair_forces or of a kernel in this folder that it reproduces; the comments
 // name them.
 
+static_assert(demcal::dem::lanes::kWidth == 4, "the kernel is written for lanes of four");
 #pragma GCC diagnostic ignored "-Wpsabi"  // the lane functions are always inlined: no call passes a vector
 typedef double D4 __attribute__((vector_size(32)));
 typedef decltype(D4{} > D4{}) M4;  // a lane mask: all ones or zero
