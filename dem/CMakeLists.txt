@@ -7,10 +7,9 @@ demcal_warnings(dem)
 # sqrt without errno: one instruction the optimiser may share between the contact kernels
 # (sqrt(R* δ) in Hertz and Mindlin); the results are the same correctly rounded values.
 target_compile_options(dem PRIVATE -fno-math-errno)
-# The four-lane pair law (dem/contact/lanes.h): one build of its kernel for AVX2, chosen at run
-# time. Neither of its builds may fuse a multiply and an add: each lane reproduces the scalar
-# law's roundings (the baseline x86-64 build has no fused instruction to choose).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/contact/lanes_base.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# The four-lane contact law (dem/contact/lanes.h): one build of its kernels for AVX2, chosen at
+# run time. Like every file (the top CMakeLists.txt: -ffp-contract=off) neither build fuses a
+# multiply and an add, so each lane reproduces the scalar law's roundings.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/contact/lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/contact/lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
 endif()

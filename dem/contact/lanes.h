@@ -1,14 +1,14 @@
-// The pair law on four contacts at once: the world's commonest contact (Hertz, EDEM damping,
-// Mindlin, cdt or no rolling resistance, no cohesion) between two sub-spheres, with its
-// geometry, written over lanes of four doubles.
+// The contact law on four contacts at once: the world's commonest contact (Hertz, EDEM damping,
+// Mindlin, cdt or no rolling resistance, no cohesion) between two sub-spheres or between a
+// sub-sphere and a wall, with its geometry, written over lanes of four doubles.
 //
-// Guarantee: bit for bit what World::pair_forces computes one pair at a time with the table's
-// kernels (model.h): every lane runs the same operations in the same order as the scalar code
-// (Eigen's dot products are (x + y) + z, branches become selections between values computed
-// both ways), and the translation units are built without fused multiply-adds. The test
-// World.LanesGiveTheSameBits compares whole runs with and without the lanes.
+// Guarantee: bit for bit what World::pair_forces and World::wall_forces compute one contact at a
+// time with the table's kernels (model.h): every lane runs the same operations in the same order
+// as the scalar code (Eigen's dot products are (x + y) + z, branches become selections between
+// values computed both ways), and no build fuses a multiply and an add. The tests Lanes.*
+// (tests/dem/lanes_test.cpp) compare whole runs with and without the lanes.
 //
-// Two builds of the same kernel (lanes_kernel.inc): one for the baseline x86-64 instruction set
+// Two builds of the same kernels (lanes_kernel.inc): one for the baseline x86-64 instruction set
 // (a lane of four is two SSE2 registers) and one for AVX2 (one register), chosen at run time
 // by what the processor supports. This header holds no Eigen type, so that no inline function
 // compiled for AVX2 can be merged into the baseline program.

@@ -1,5 +1,6 @@
-// The four-lane pair law built for AVX2 (lanes.h); dem/CMakeLists.txt compiles this file with
-// -mavx2 and without fused multiply-adds. Called only where the processor has AVX2.
+// The four-lane contact law built for AVX2 (lanes.h); dem/CMakeLists.txt compiles this file with
+// -mavx2 (and, like every file, without fused multiply-adds). Called only where the processor
+// has AVX2.
 #include "dem/contact/lanes.h"
 
 #if defined(__x86_64__)

@@ -1,4 +1,4 @@
-// The four-lane pair law for the baseline instruction set (lanes.h), and the choice of build.
+// The four-lane contact law for the baseline instruction set (lanes.h), and the choice of build.
 #include "dem/contact/lanes.h"
 
 #if defined(__x86_64__)
