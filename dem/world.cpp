@@ -720,19 +720,20 @@ void World::pair_forces() {
       }
     }
   }
-  if (n > 0) {  // the last group of four filled with the last pair again: the same writes
+  // One thread with every touching pair in the list: the lanes add each group's results onto
+  // the bodies, lane after lane, as they go (the list's order). Otherwise into the result slots.
+  const bool add = def_.threads <= 1 && lanes_all_;
+  if (n > 0) {  // the last group of four filled with the last pair again (added once only)
     const int n4 = (n + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
     for (int k = n; k < n4; ++k) listed[k] = listed[n - 1];
-    lanes_->pairs(lane_arrays(), listed, n4);
-  }
-  if (def_.threads > 1) return;  // gather_forces adds them
-  if (lanes_all_) {  // the list is every touching pair, in pair order
-    for (int k = 0; k < n; ++k) {
-      const int p = listed[k];
-      add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
+    lanes::Arrays a = lane_arrays();
+    if (add) {
+      a.f = reinterpret_cast<double*>(f_.data());
+      a.tau = reinterpret_cast<double*>(tau_.data());
     }
-    return;
+    lanes_->pairs(a, listed, n);
   }
+  if (def_.threads > 1 || add) return;  // gather_forces adds them, or the lanes did
   for (int p = 0; p < np; ++p) {
     if (pair_touch_[p]) add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
   }

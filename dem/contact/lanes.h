@@ -48,6 +48,8 @@ struct Arrays {
   const double* pair_star = nullptr;
   double* hist = nullptr;
   double* result = nullptr;
+  double* f = nullptr;    ///< when set, the pairs' results go onto the bodies' forces (three per body) ...
+  double* tau = nullptr;  ///< ... and torques, pair after pair, instead of into `result`
   const LawConstants* law = nullptr;  ///< n_species² entries
   int n_species = 0;
   // Walls (the wall kernel only).
@@ -67,8 +69,10 @@ struct WallContact {
 };
 
 struct Kernels {
-  /// Computes the touching pairs pairs[0..n) (n a multiple of 4, every pair touching and of a
-  /// species pair the lanes serve): each pair's history and result slot.
+  /// Computes the touching pairs pairs[0..n) (every pair touching and of a species pair the
+  /// lanes serve; the list has room for a multiple of kWidth, filled with its last pair again):
+  /// each pair's history, and its result slot or, with Arrays::f, the additions onto its two
+  /// bodies in list order (World::add_pair_result's).
   void (*pairs)(const Arrays& a, const int* pairs, int n) = nullptr;
   /// Computes the wall contacts c[0..n) (n a multiple of 4; a contact may be repeated to fill
   /// the last four): their histories, and out[6 k ...] = the force on the sub-sphere's body and

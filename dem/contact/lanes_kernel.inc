@@ -143,7 +143,7 @@ struct LawOutput {
 }
 
 template <int kLever>
-[[gnu::always_inline]] inline void four_pairs(const Arrays& A, const int* P) {
+[[gnu::always_inline]] inline void four_pairs(const Arrays& A, const int* P, int lanes_used) {
   int I[4], J[4], BI[4], BJ[4];
   const LawConstants* L[4];
   for (int l = 0; l < 4; ++l) {
@@ -186,6 +186,27 @@ template <int kLever>
   const V3 torque_i = cross(arm_i, r.force) + r.roll_i;
   const V3 torque_j = cross(arm_j, -r.force) + r.roll_j;
   scatter3(A.hist, P, 6, 0, dt_spring);
+  if (A.f) {  // World::add_pair_result, lane after lane
+    for (int l = 0; l < lanes_used; ++l) {
+      double* fi = A.f + 3 * BI[l];
+      double* fj = A.f + 3 * BJ[l];
+      double* ti = A.tau + 3 * BI[l];
+      double* tj = A.tau + 3 * BJ[l];
+      fi[0] += r.force.x[l];
+      fi[1] += r.force.y[l];
+      fi[2] += r.force.z[l];
+      fj[0] -= r.force.x[l];
+      fj[1] -= r.force.y[l];
+      fj[2] -= r.force.z[l];
+      ti[0] += torque_i.x[l];
+      ti[1] += torque_i.y[l];
+      ti[2] += torque_i.z[l];
+      tj[0] += torque_j.x[l];
+      tj[1] += torque_j.y[l];
+      tj[2] += torque_j.z[l];
+    }
+    return;
+  }
   scatter3(A.result, P, 9, 0, r.force);
   scatter3(A.result, P, 9, 3, torque_i);
   scatter3(A.result, P, 9, 6, torque_j);
@@ -231,7 +252,7 @@ template <int kLever>
 
 template <int kLever>
 void all_pairs(const Arrays& a, const int* pairs, int n) {
-  for (int k = 0; k < n; k += 4) four_pairs<kLever>(a, pairs + k);
+  for (int k = 0; k < n; k += 4) four_pairs<kLever>(a, pairs + k, n - k < 4 ? n - k : 4);
 }
 
 template <int kLever>
