@@ -739,11 +739,31 @@ void World::pair_forces() {
   }
 }
 
+template <class OnTouch>
+[[gnu::always_inline]] inline void World::touching_walls(int s, OnTouch&& on_touch) {
+  const int nw = n_walls();
+  const double r = sub_r_[s];
+  const std::uint32_t near = wall_near_[s];
+  for (int k = 0; k < nw; ++k) {
+    ContactHistory& h = wall_hist_[static_cast<size_t>(s) * nw + k];
+    if (!(near & (1u << k))) {
+      h = ContactHistory{};
+      continue;
+    }
+    const WallHit hit = walls_[k].query(sub_x_[s]);
+    if (hit.distance >= r || hit.distance <= -r) {
+      h = ContactHistory{};
+      continue;
+    }
+    on_touch(k, hit, h);
+  }
+}
+
 void World::wall_forces_lanes() {
   // A thread's share of the sub-spheres: each one's walls queried and tested in wall order, the
   // touching ones listed; every kWallChunk contacts (at a sub-sphere's end) the lanes run them
   // and each sub-sphere sums its walls' results in wall order, as wall_forces does one by one.
-  const int n = n_subs(), nw = n_walls();
+  const int n = n_subs();
   const int t = omp_get_thread_num(), nt = omp_get_num_threads();
   const int s0 = static_cast<int>(static_cast<std::int64_t>(n) * t / nt);
   const int s1 = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / nt);
@@ -776,20 +796,9 @@ void World::wall_forces_lanes() {
     const std::uint32_t near = wall_near_[s];
     if (near == 0 && wall_touch_[s] == 0) continue;
     wall_touch_[s] = 0;  // until its contacts are summed
-    const double r = sub_r_[s];
-    for (int k = 0; k < nw; ++k) {
-      ContactHistory& h = wall_hist_[static_cast<size_t>(s) * nw + k];
-      if (!(near & (1u << k))) {
-        h = ContactHistory{};
-        continue;
-      }
-      const WallHit hit = walls_[k].query(sub_x_[s]);
-      if (hit.distance >= r || hit.distance <= -r) {
-        h = ContactHistory{};
-        continue;
-      }
+    touching_walls(s, [&](int k, const WallHit& hit, ContactHistory&) {
       listed[m++] = {s, k, {hit.normal.x(), hit.normal.y(), hit.normal.z(), hit.distance}};
-    }
+    });
     if (m >= kWallChunk) flush();
   }
   flush();
@@ -812,19 +821,8 @@ void World::wall_forces() {
     std::uint32_t touch = 0;
     const int b = sub_body_[s];
     const double r = sub_r_[s];
-    const std::uint32_t near = wall_near_[s];
-    if (near == 0 && wall_touch_[s] == 0) continue;
-    for (int k = 0; k < nw; ++k) {
-      ContactHistory& h = wall_hist_[static_cast<size_t>(s) * nw + k];
-      if (!(near & (1u << k))) {
-        h = ContactHistory{};
-        continue;
-      }
-      const WallHit hit = walls_[k].query(sub_x_[s]);
-      if (hit.distance >= r || hit.distance <= -r) {
-        h = ContactHistory{};
-        continue;
-      }
+    if (wall_near_[s] == 0 && wall_touch_[s] == 0) continue;
+    touching_walls(s, [&](int k, const WallHit& hit, ContactHistory& h) {
       ContactGeometry g;
       g.n = hit.normal;
       g.delta = r - hit.distance;
@@ -847,7 +845,7 @@ void World::wall_forces() {
       F_sum += res.force;
       T_sum += arm.cross(res.force) + res.torque_roll_i;
       touch |= 1u << k;
-    }
+    });
     wall_force_[s] = F_sum;
     wall_torque_[s] = T_sum;
     wall_touch_[s] = touch;

@@ -195,16 +195,16 @@ TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
     std::vector<double> wall_hist_a(6 * 2 * (2 * n), 0.0), wall_out_a(6 * n, -1.0);
     for (size_t k = 0; k < wall_hist_a.size(); k += 6) wall_hist_a[k] = k % 5 ? rng.uniform(-1e-4, 1e-4) : 0.0;
     std::vector<double> wall_hist_b = wall_hist_a, wall_out_b(6 * n, -2.0);
-    arrays.hist = hist_a.data();
-    arrays.result = res_a.data();
-    arrays.wall_hist = wall_hist_a.data();
-    best.pairs(arrays, pairs.data(), n);
-    best.walls(arrays, contacts.data(), wall_out_a.data(), n);
-    arrays.hist = hist_b.data();
-    arrays.result = res_b.data();
-    arrays.wall_hist = wall_hist_b.data();
-    base.pairs(arrays, pairs.data(), n);
-    base.walls(arrays, contacts.data(), wall_out_b.data(), n);
+    auto run = [&](const lanes::Kernels& k, std::vector<double>& h, std::vector<double>& res,
+                   std::vector<double>& wall_h, std::vector<double>& wall_out) {
+      arrays.hist = h.data();
+      arrays.result = res.data();
+      arrays.wall_hist = wall_h.data();
+      k.pairs(arrays, pairs.data(), n);
+      k.walls(arrays, contacts.data(), wall_out.data(), n);
+    };
+    run(best, hist_a, res_a, wall_hist_a, wall_out_a);
+    run(base, hist_b, res_b, wall_hist_b, wall_out_b);
     EXPECT_EQ(std::memcmp(wall_hist_a.data(), wall_hist_b.data(), wall_hist_a.size() * sizeof(double)), 0) << lever;
     EXPECT_EQ(std::memcmp(wall_out_a.data(), wall_out_b.data(), wall_out_a.size() * sizeof(double)), 0) << lever;
     EXPECT_EQ(std::memcmp(hist_a.data(), hist_b.data(), hist_a.size() * sizeof(double)), 0) << lever;
