@@ -7,32 +7,13 @@
 #include "dem/scenarios/repose_test.h"
 #include "dem/errors.h"
 #include "dem/verify/single_body.h"
+#include "tests/dem/small_pile.h"
 
 namespace demcal::dem {
 namespace {
 
 ReposeTestDef small_pile(int threads) {
-  InteractionDef pp;
-  pp.set("damping.restitution", 0.37);
-  pp.set("tangential.mu_s", 0.2);
-  pp.set("rolling.mu_r", 0.13);
-  ReposeTestDef def;
-  def.world = verify::test_world({3.8e6, 0.4, 1180}, pp, {}, 0.2, Vec3(0, 0, -9.81));
-  def.world.materials[1].rigid = false;
-  def.world.materials[1].shear_modulus = 2.5e10;
-  def.world.threads = threads;
-  def.container_material = def.plate_material = 1;
-  PopulationEntry pe;
-  pe.count = 200;
-  pe.shape = sphere_template(0.007);
-  pe.volume_std_fraction = 0.19;
-  def.population = {pe};
-  def.tube_inner_diameter = 0.04;
-  def.tube_height = 0.2;
-  def.max_time_s = 0.45;  // settling and the start of the lift
-  def.settle_max_s = 0.25;
-  def.seed = 11;
-  return def;
+  return test_piles::small_sphere_pile(threads, 200, 11, 0.45, 0.25);  // settling and the start of the lift
 }
 
 TEST(Determinism, SameHashAcrossRunsAndThreadCounts) {
@@ -47,12 +28,7 @@ TEST(Determinism, ClumpPileHasTheSameHashAcrossThreadCounts) {
   // shared drift) and gathers the pairs and walls of all its sub-spheres.
   auto clump_pile = [](int threads) {
     ReposeTestDef def = small_pile(threads);
-    SphereSet s;
-    s.centres = {Vec3(0, 0, 0), Vec3(0.004, 0.001, 0), Vec3(0.001, 0.003, 0.001)};
-    s.radii = {0.003, 0.0025, 0.002};
-    def.population[0].count = 120;
-    def.population[0].shape = clump_template(s, 20.0);
-    def.max_time_s = 0.3;
+    test_piles::use_clumps(def, 120, 0.3);
     return def;
   };
   const ReposeTestResult r1 = run_repose_test(clump_pile(1));

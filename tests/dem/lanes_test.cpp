@@ -13,6 +13,7 @@
 #include "dem/scenarios/repose_test.h"
 #include "dem/verify/single_body.h"
 #include "dem/world.h"
+#include "tests/dem/small_pile.h"
 
 namespace demcal::dem {
 namespace {
@@ -27,24 +28,9 @@ InteractionDef lanes_pair(double mu_r) {
 
 /// A 150-sphere cylinder lift (settling and the start of the lift: sliding, rolling, parting).
 ReposeTestDef lanes_pile(bool lanes, int threads, LeverArm lever) {
-  ReposeTestDef def;
-  def.world = verify::test_world({3.8e6, 0.4, 1180}, lanes_pair(0.13), {}, 0.2, Vec3(0, 0, -9.81));
-  def.world.materials[1].rigid = false;
-  def.world.materials[1].shear_modulus = 2.5e10;
-  def.world.threads = threads;
+  ReposeTestDef def = test_piles::small_sphere_pile(threads, 150, 5, 0.35, 0.2);
   def.world.lever_arm = lever;
   def.world.contact_lanes = lanes;
-  def.container_material = def.plate_material = 1;
-  PopulationEntry pe;
-  pe.count = 150;
-  pe.shape = sphere_template(0.007);
-  pe.volume_std_fraction = 0.19;
-  def.population = {pe};
-  def.tube_inner_diameter = 0.04;
-  def.tube_height = 0.2;
-  def.max_time_s = 0.35;
-  def.settle_max_s = 0.2;
-  def.seed = 5;
   return def;
 }
 
@@ -59,12 +45,7 @@ TEST(Lanes, SpherePileHasTheSameBitsForEveryLeverArm) {
 TEST(Lanes, ClumpPileHasTheSameBits) {
   auto clumps = [](bool lanes, int threads) {
     ReposeTestDef def = lanes_pile(lanes, threads, LeverArm::kCentreOfMass);
-    SphereSet s;
-    s.centres = {Vec3(0, 0, 0), Vec3(0.004, 0.001, 0), Vec3(0.001, 0.003, 0.001)};
-    s.radii = {0.003, 0.0025, 0.002};
-    def.population[0].count = 80;
-    def.population[0].shape = clump_template(s, 20.0);
-    def.max_time_s = 0.25;
+    test_piles::use_clumps(def, 80, 0.25);
     return def;
   };
   const std::uint64_t plain = run_repose_test(clumps(false, 1)).state_hash;
@@ -162,21 +143,10 @@ TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
       for (int a = 0; a < 3; ++a) hist[6 * p + a] = rng.uniform(-1e-4, 1e-4);
     }
   }
-  lanes::Arrays arrays;
-  arrays.sub_x = sub_x.data();
-  arrays.sub_r = sub_r.data();
-  arrays.sub_body = sub_body.data();
-  arrays.x = x.data();
-  arrays.v = v.data();
-  arrays.w = w.data();
-  arrays.single_sphere = single.data();
-  arrays.inv_I_min = inv_I.data();
-  arrays.species = species.data();
-  arrays.pair_ij = ij.data();
-  arrays.pair_star = star.data();
-  arrays.law = law.data();
-  arrays.n_species = 2;
-  arrays.dt = 1e-5;
+  lanes::Arrays arrays{.sub_x = sub_x.data(), .sub_r = sub_r.data(), .sub_body = sub_body.data(),
+                       .x = x.data(), .v = v.data(), .w = w.data(), .single_sphere = single.data(),
+                       .inv_I_min = inv_I.data(), .species = species.data(), .pair_ij = ij.data(),
+                       .pair_star = star.data(), .law = law.data(), .n_species = 2};
   // The same sub-spheres against two walls: each sub-sphere i of a pair touches wall p % 2.
   std::vector<double> mass(2 * n), wall_velocity = {0.0, 0.0, 0.0, 0.0, 0.0, 0.05};
   std::vector<lanes::WallContact> contacts(n);
@@ -189,6 +159,7 @@ TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
   arrays.wall_velocity = wall_velocity.data();
   arrays.wall_law = law.data();  // two species × two walls
   arrays.n_walls = 2;
+  arrays.dt = 1e-5;
   for (int lever = 0; lever < 3; ++lever) {
     arrays.lever = lever;
     std::vector<double> hist_a = hist, hist_b = hist, res_a(9 * n, -1.0), res_b(9 * n, -2.0);
