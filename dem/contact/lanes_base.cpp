@@ -1,7 +1,7 @@
 // The four-lane contact law for the baseline instruction set (lanes.h), and the choice of build.
 #include "dem/contact/lanes.h"
 
-#if defined(__x86_64__)
+#if defined(__x86_64__) || defined(__SSE2__)
 #include <immintrin.h>
 #endif
 

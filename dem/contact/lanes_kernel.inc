@@ -1,4 +1,4 @@
-// The body of the four-lane pair law (lanes.h), included by lanes_base.cpp and lanes_avx2.cpp
+// The body of the four-lane contact law (lanes.h), included by lanes_base.cpp and lanes_avx2.cpp
 // inside an unnamed namespace, after <immintrin.h> and lanes.h. Each line follows the scalar
 // line of World::pair_forces or of a kernel in this folder that it reproduces; the comments
 // name them.
@@ -13,11 +13,13 @@ typedef decltype(D4{} > D4{}) M4;  // a lane mask: all ones or zero
 [[gnu::always_inline]] inline D4 sqrt4(D4 a) {
 #if defined(__AVX__)
   return reinterpret_cast<D4>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(a)));
-#else
+#elif defined(__SSE2__)
   typedef double D2 __attribute__((vector_size(16)));
   const D2 lo = reinterpret_cast<D2>(_mm_sqrt_pd(reinterpret_cast<__m128d>(D2{a[0], a[1]})));
   const D2 hi = reinterpret_cast<D2>(_mm_sqrt_pd(reinterpret_cast<__m128d>(D2{a[2], a[3]})));
   return D4{lo[0], lo[1], hi[0], hi[1]};
+#else  // another processor: the correctly rounded root lane by lane
+  return D4{__builtin_sqrt(a[0]), __builtin_sqrt(a[1]), __builtin_sqrt(a[2]), __builtin_sqrt(a[3])};
 #endif
 }
 
