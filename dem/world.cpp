@@ -266,7 +266,10 @@ void World::finalize() {
   for (auto* v : {&pair_touch_, &touch_scratch_}) v->reserve(capacity);
   for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
   pair_star_.reserve(capacity);
-  if (def_.threads > 1 || pair_lanes_) pair_result_.reserve(capacity);
+  // Result slots: for the gather of several threads, or for one thread's list when some pairs run
+  // one at a time beside the lanes (with every pair in the lanes they add as they go).
+  results_in_slots_ = def_.threads > 1 || (pair_lanes_ && !lanes_all_);
+  if (results_in_slots_) pair_result_.reserve(capacity);
   if (pair_lanes_) lane_pairs_.reserve(capacity + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
   for (int b = 0; b < n_bodies(); ++b) {
@@ -526,7 +529,7 @@ void World::rebuild_neighbours() {
       pair_touch_.swap(touch_scratch_);
       pair_hist_.swap(hist_scratch_);
       pair_star_.resize(pair_ij_.size());
-      if (def_.threads > 1 || pair_lanes_) pair_result_.resize(pair_ij_.size());
+      if (results_in_slots_) pair_result_.resize(pair_ij_.size());
       if (pair_lanes_) lane_pairs_.resize(pair_ij_.size() + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
       if (def_.threads > 1) index_body_pairs();
       sub_x_built_ = sub_x_;
@@ -722,7 +725,7 @@ void World::pair_forces() {
   }
   // One thread with every touching pair in the list: the lanes add each group's results onto
   // the bodies, lane after lane, as they go (the list's order). Otherwise into the result slots.
-  const bool add = def_.threads <= 1 && lanes_all_;
+  const bool add = !results_in_slots_;
   if (n > 0) {  // the last group of four filled with the last pair again (added once only)
     const int n4 = (n + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
     for (int k = n; k < n4; ++k) listed[k] = listed[n - 1];

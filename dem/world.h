@@ -230,6 +230,7 @@ class World {
   const lanes::Kernels* lanes_ = nullptr;          // the lanes' build; null: none
   bool pair_lanes_ = false;                        // pairs through the lanes (some species pair is served)
   bool wall_lanes_ = false;                        // walls through the lanes (every species and wall is served)
+  bool results_in_slots_ = false;                  // pair results go to pair_result_ (see finalize)
   struct WallLanes {                               // a thread's wall contacts, a chunk at a time
     std::vector<lanes::WallContact> contacts;
     std::vector<double> out;
@@ -264,7 +265,7 @@ class World {
     double R_star, m_star;               // r_i r_j / (r_i + r_j), m_i m_j / (m_i + m_j) (unit: m, kg)
   };
   std::vector<PairStar> pair_star_;
-  std::vector<PairResult> pair_result_;  // written when threads > 1 or with the lanes (see pair_forces)
+  std::vector<PairResult> pair_result_;  // written when results_in_slots_ (see pair_forces)
   std::vector<int> lane_pairs_;          // with the lanes: each thread's touching pairs, in its share's slots
   std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
