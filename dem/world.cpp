@@ -111,6 +111,15 @@ bool lane_constants(const ContactConstants& c, lanes::LawConstants& out) {
   return c[Kind::kCohesion].model < 0 && (rolling < 0 || rolling == cdt);
 }
 
+/// Fills the last group of lanes::kWidth after list[0..n) with list[n − 1] again (a repeated
+/// contact computes the same values and writes them to the same slots); the filled length.
+template <class T>
+int fill_last_group(T* list, int n) {
+  const int filled = (n + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
+  for (int k = n; k < filled; ++k) list[k] = list[n - 1];
+  return filled;
+}
+
 /// Wall contacts a thread hands to the lanes at once (its buffers hold this many, and a
 /// sub-sphere's walls more).
 constexpr int kWallChunk = 256;
@@ -607,8 +616,9 @@ void World::pair_forces() {
   // store them in the pair's result slot for gather_forces. Either way the additions happen in pair
   // order with the same operands, so the state is the same bits for every thread count.
   // With the lanes, a thread first tests its share of the list, then runs the law on its
-  // touching pairs four at a time (and the rest one at a time) into their result slots; one
-  // thread then adds them in pair order: the same operands in the same order again.
+  // touching pairs four at a time (the species pairs the lanes do not serve one at a time, into
+  // their result slots); one thread alone has the lanes add onto the bodies in list order, or
+  // adds the slots in pair order: the same operands in the same order again.
   const int np = static_cast<int>(pair_ij_.size());
   const int ns = static_cast<int>(def_.species.size());
   const LeverArm lever = def_.lever_arm;
@@ -715,28 +725,26 @@ void World::pair_forces() {
   } else {
     for (int p = p0; p < p1; ++p) {
       if (!touching(p)) continue;
-      pair_touch_[p] = 1;
       if (lane_ok_[species_[sub_body_[pair_ij_[p].first]] * ns + species_[sub_body_[pair_ij_[p].second]]]) {
+        pair_touch_[p] = 1;
         listed[n++] = p;
       } else {
-        law(p);
+        law(p);  // sets the flag too
       }
     }
   }
-  // One thread with every touching pair in the list: the lanes add each group's results onto
-  // the bodies, lane after lane, as they go (the list's order). Otherwise into the result slots.
-  const bool add = !results_in_slots_;
-  if (n > 0) {  // the last group of four filled with the last pair again (added once only)
-    const int n4 = (n + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
-    for (int k = n; k < n4; ++k) listed[k] = listed[n - 1];
+  // Without result slots (one thread, every touching pair in the list) the lanes add each
+  // group's results onto the bodies, lane after lane, as they go: the list's order.
+  if (n > 0) {
+    fill_last_group(listed, n);  // its extra lanes are not added
     lanes::Arrays a = lane_arrays();
-    if (add) {
+    if (!results_in_slots_) {
       a.f = reinterpret_cast<double*>(f_.data());
       a.tau = reinterpret_cast<double*>(tau_.data());
     }
     lanes_->pairs(a, listed, n);
   }
-  if (def_.threads > 1 || add) return;  // gather_forces adds them, or the lanes did
+  if (def_.threads > 1 || !results_in_slots_) return;  // gather_forces adds them, or the lanes did
   for (int p = 0; p < np; ++p) {
     if (pair_touch_[p]) add_pair_result(sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second], pair_result_[p]);
   }
@@ -776,9 +784,7 @@ void World::wall_forces_lanes() {
   int m = 0;
   auto flush = [&] {
     if (m == 0) return;
-    const int m4 = (m + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
-    for (int q = m; q < m4; ++q) listed[q] = listed[m - 1];  // the same contact again: the same writes
-    lanes_->walls(a, listed, buf.out.data(), m4);
+    lanes_->walls(a, listed, buf.out.data(), fill_last_group(listed, m));
     for (int q = 0; q < m;) {
       const int s = listed[q].sub;
       Vec3 F_sum = Vec3::Zero(), T_sum = Vec3::Zero();
