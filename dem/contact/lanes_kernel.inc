@@ -58,6 +58,33 @@ struct V3 {
   }
 }
 
+/// The four lanes' vectors (x_l, y_l, z_l, 0) of v, by shuffles in registers (extracting the
+/// lanes one double at a time went through the stack, where a 16-byte load of two 8-byte
+/// stores waits for them to reach the cache).
+[[gnu::always_inline]] inline void by_lane(const V3& v, D4 out[4]) {
+  typedef long long I4 __attribute__((vector_size(32)));
+  const D4 zero = splat(0.0);
+  const D4 xy_even = __builtin_shuffle(v.x, v.y, I4{0, 4, 2, 6});  // x0 y0 x2 y2
+  const D4 xy_odd = __builtin_shuffle(v.x, v.y, I4{1, 5, 3, 7});   // x1 y1 x3 y3
+  const D4 z_even = __builtin_shuffle(v.z, zero, I4{0, 4, 2, 6});  // z0 0 z2 0
+  const D4 z_odd = __builtin_shuffle(v.z, zero, I4{1, 5, 3, 7});   // z1 0 z3 0
+  out[0] = __builtin_shuffle(xy_even, z_even, I4{0, 1, 4, 5});
+  out[1] = __builtin_shuffle(xy_odd, z_odd, I4{0, 1, 4, 5});
+  out[2] = __builtin_shuffle(xy_even, z_even, I4{2, 3, 6, 7});
+  out[3] = __builtin_shuffle(xy_odd, z_odd, I4{2, 3, 6, 7});
+}
+/// p[0..3) += / −= a lane's (x, y, z, 0).
+[[gnu::always_inline]] inline void add3(double* p, D4 v) {
+  p[0] += v[0];
+  p[1] += v[1];
+  p[2] += v[2];
+}
+[[gnu::always_inline]] inline void sub3(double* p, D4 v) {
+  p[0] -= v[0];
+  p[1] -= v[1];
+  p[2] -= v[2];
+}
+
 using demcal::dem::lanes::Arrays;
 using demcal::dem::lanes::LawConstants;
 using demcal::dem::lanes::WallContact;
@@ -78,6 +105,8 @@ struct LawInput {
 struct LawOutput {
   V3 force, roll_i, roll_j;
 };
+
+[[gnu::always_inline]] inline bool every(M4 m) { return m[0] && m[1] && m[2] && m[3]; }
 
 /// compute_contact (model.h) for the rows the lanes serve.
 [[gnu::always_inline]] inline LawOutput law(const LawConstants* const* L, const LawInput& g, V3& dt_spring, D4 dt) {
@@ -107,13 +136,22 @@ struct LawOutput {
   const V3 F_damp = (-gamma_t) * v_t;
   V3 F_t = (-S_t) * dt_spring + F_damp;
   const D4 F_max = constant(L, &LawConstants::mu_s) * F_el;
-  const D4 F_mag = sqrt4(dot(F_t, F_t));
-  const M4 slides = F_mag > F_max;
-  if (slides[0] || slides[1] || slides[2] || slides[3]) {
-    const V3 F_capped = (F_max / F_mag) * F_t;
-    const V3 reset = pick(S_t > zero, (splat(1.0) / S_t) * (F_damp - F_capped), V3{zero, zero, zero});
-    F_t = pick(slides, F_capped, F_t);
-    dt_spring = pick(slides, reset, dt_spring);
+  const D4 F_sq = dot(F_t, F_t);
+  // |F_t| = √F_sq > F_max (the scalar code's test, with the correctly rounded root) cannot hold
+  // where F_sq < F_max² (1 − 2⁻⁴⁰) as computed, F_max² finite: the three roundings on the way
+  // move neither side by more than 2⁻⁵¹ of it. A pile's contacts mostly stick, so most groups of
+  // four skip the root; the others take the scalar code's test and cap.
+  const D4 F_max_sq = F_max * F_max;
+  const M4 sticks = (F_sq < F_max_sq * splat(1.0 - 0x1p-40)) & (F_max_sq <= splat(__DBL_MAX__));
+  if (!every(sticks)) {
+    const D4 F_mag = sqrt4(F_sq);
+    const M4 slides = F_mag > F_max;
+    if (slides[0] || slides[1] || slides[2] || slides[3]) {
+      const V3 F_capped = (F_max / F_mag) * F_t;
+      const V3 reset = pick(S_t > zero, (splat(1.0) / S_t) * (F_damp - F_capped), V3{zero, zero, zero});
+      F_t = pick(slides, F_capped, F_t);
+      dt_spring = pick(slides, reset, dt_spring);
+    }
   }
 
   // cdt rolling resistance (rolling_cdt.h); zero where it is off.
@@ -137,7 +175,6 @@ struct LawOutput {
 [[gnu::always_inline]] inline M4 all_set(const char* flag, const int* idx) {
   return M4{flag[idx[0]], flag[idx[1]], flag[idx[2]], flag[idx[3]]} != 0;
 }
-[[gnu::always_inline]] inline bool every(M4 m) { return m[0] && m[1] && m[2] && m[3]; }
 
 /// lever_to_centre (world.cpp): r − δ/2 for a sphere, |arm| for a clump.
 [[gnu::always_inline]] inline D4 lever_to_centre(M4 sphere, D4 r_less, const V3& arm) {
@@ -189,23 +226,15 @@ template <int kLever>
   const V3 torque_j = cross(arm_j, -r.force) + r.roll_j;
   scatter3(A.hist, P, 6, 0, dt_spring);
   if (A.f) {  // World::add_pair_result, lane after lane
+    D4 F[4], Ti[4], Tj[4];
+    by_lane(r.force, F);
+    by_lane(torque_i, Ti);
+    by_lane(torque_j, Tj);
     for (int l = 0; l < lanes_used; ++l) {
-      double* fi = A.f + 3 * BI[l];
-      double* fj = A.f + 3 * BJ[l];
-      double* ti = A.tau + 3 * BI[l];
-      double* tj = A.tau + 3 * BJ[l];
-      fi[0] += r.force.x[l];
-      fi[1] += r.force.y[l];
-      fi[2] += r.force.z[l];
-      fj[0] -= r.force.x[l];
-      fj[1] -= r.force.y[l];
-      fj[2] -= r.force.z[l];
-      ti[0] += torque_i.x[l];
-      ti[1] += torque_i.y[l];
-      ti[2] += torque_i.z[l];
-      tj[0] += torque_j.x[l];
-      tj[1] += torque_j.y[l];
-      tj[2] += torque_j.z[l];
+      add3(A.f + 3 * BI[l], F[l]);
+      sub3(A.f + 3 * BJ[l], F[l]);
+      add3(A.tau + 3 * BI[l], Ti[l]);
+      add3(A.tau + 3 * BJ[l], Tj[l]);
     }
     return;
   }
