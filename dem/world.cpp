@@ -282,8 +282,13 @@ void World::finalize() {
   if (pair_lanes_) lane_pairs_.reserve(capacity + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
   for (int b = 0; b < n_bodies(); ++b) {
+    if (single_sphere_[b]) {
+      sub_x_[sub_begin_[b]] = x_[b];  // as kick_and_drift sets it: the body's position to the bit
+      continue;
+    }
     for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) sub_x_[s] = x_[b] + q_[b] * sub_offset_[s];
   }
+  all_spheres_ = std::all_of(single_sphere_.begin(), single_sphere_.end(), [](char c) { return c != 0; });
   finalized_ = true;
   rebuilds_ = 0;
   rebuild_neighbours();
@@ -602,6 +607,7 @@ lanes::Arrays World::lane_arrays() const {
   a.law = lane_law_.data();
   a.n_species = static_cast<int>(def_.species.size());
   a.lever = static_cast<int>(def_.lever_arm);
+  a.spheres = all_spheres_;
   a.dt = dt_;
   a.m = m_.data();
   a.wall_velocity = in(wall_velocity_);

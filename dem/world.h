@@ -231,6 +231,7 @@ class World {
   bool pair_lanes_ = false;                        // pairs through the lanes (some species pair is served)
   bool wall_lanes_ = false;                        // walls through the lanes (every species and wall is served)
   bool results_in_slots_ = false;                  // pair results go to pair_result_ (see finalize)
+  bool all_spheres_ = false;                       // every body is one sphere: sub-sphere slot = body slot
   struct WallLanes {                               // a thread's wall contacts, a chunk at a time
     std::vector<lanes::WallContact> contacts;
     std::vector<double> out;

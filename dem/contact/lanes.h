@@ -59,6 +59,9 @@ struct Arrays {
   double* wall_hist = nullptr;            ///< six per sub-sphere and wall, as ContactHistory
   int n_walls = 0;
   int lever = 0;  ///< LeverArm as int: 0 centre of mass, 1 sub-sphere radius, 2 effective radius
+  /// Every body is one sphere at its centre of mass: sub-sphere slot = body slot, and the
+  /// sub-sphere's position is the body's to the bit.
+  bool spheres = false;
   double dt = 0;
 };
 

@@ -46,8 +46,17 @@ struct V3 {
 [[gnu::always_inline]] inline D4 gather(const double* a, const int* idx, int stride, int off) {
   return D4{a[idx[0] * stride + off], a[idx[1] * stride + off], a[idx[2] * stride + off], a[idx[3] * stride + off]};
 }
-[[gnu::always_inline]] inline V3 gather3(const double* a, const int* idx) {
-  return {gather(a, idx, 3, 0), gather(a, idx, 3, 1), gather(a, idx, 3, 2)};
+/// Four lanes of the 3-vectors at a + idx[l] * stride: each one's (x, y) in one 16-byte load,
+/// put in place by shuffles, and its z.
+[[gnu::always_inline]] inline V3 gather3(const double* a, const int* idx, int stride = 3) {
+  typedef double D2 __attribute__((vector_size(16)));
+  typedef long long I4 __attribute__((vector_size(32)));
+  D2 xy[4];
+  for (int l = 0; l < 4; ++l) __builtin_memcpy(&xy[l], a + static_cast<long>(idx[l]) * stride, sizeof(D2));
+  const D4 even = __builtin_shufflevector(xy[0], xy[2], 0, 1, 2, 3);  // x0 y0 x2 y2
+  const D4 odd = __builtin_shufflevector(xy[1], xy[3], 0, 1, 2, 3);   // x1 y1 x3 y3
+  return {__builtin_shuffle(even, odd, I4{0, 4, 2, 6}), __builtin_shuffle(even, odd, I4{1, 5, 3, 7}),
+          gather(a, idx, stride, 2)};
 }
 [[gnu::always_inline]] inline void scatter3(double* a, const int* idx, int stride, int off, const V3& v) {
   for (int l = 0; l < 4; ++l) {
@@ -89,9 +98,18 @@ using demcal::dem::lanes::Arrays;
 using demcal::dem::lanes::LawConstants;
 using demcal::dem::lanes::WallContact;
 
-/// The constant `k` of each lane's species pair.
-[[gnu::always_inline]] inline D4 constant(const LawConstants* const* L, double LawConstants::*k) {
-  return D4{L[0]->*k, L[1]->*k, L[2]->*k, L[3]->*k};
+/// The law's constants of each lane's species pair.
+struct LawLanes {
+  D4 E_star, beta, G_star, mu_s, mu_r, rolling;
+};
+[[gnu::always_inline]] inline LawLanes constants(const LawConstants* const* L) {
+  if (L[0] == L[1] && L[1] == L[2] && L[2] == L[3]) {  // one species pair: a pile of one shape
+    const LawConstants& c = *L[0];
+    return {splat(c.E_star), splat(c.beta), splat(c.G_star), splat(c.mu_s), splat(c.mu_r), splat(c.rolling)};
+  }
+  auto lanes = [&](double LawConstants::*k) { return D4{L[0]->*k, L[1]->*k, L[2]->*k, L[3]->*k}; };
+  return {lanes(&LawConstants::E_star), lanes(&LawConstants::beta), lanes(&LawConstants::G_star),
+          lanes(&LawConstants::mu_s),   lanes(&LawConstants::mu_r), lanes(&LawConstants::rolling)};
 }
 
 /// What the law needs beyond the constants: ContactGeometry's fields, ω_i − ω_j for the rolling
@@ -109,20 +127,20 @@ struct LawOutput {
 [[gnu::always_inline]] inline bool every(M4 m) { return m[0] && m[1] && m[2] && m[3]; }
 
 /// compute_contact (model.h) for the rows the lanes serve.
-[[gnu::always_inline]] inline LawOutput law(const LawConstants* const* L, const LawInput& g, V3& dt_spring, D4 dt) {
+[[gnu::always_inline]] inline LawOutput law(const LawLanes& C, const LawInput& g, V3& dt_spring, D4 dt) {
   const D4 zero = splat(0.0);
   // Hertz (normal_hertz.h), with the root Mindlin shares.
   const D4 root = sqrt4(g.R_star * g.delta);
-  const D4 S_n = (splat(2.0) * constant(L, &LawConstants::E_star)) * root;
+  const D4 S_n = (splat(2.0) * C.E_star) * root;
   const D4 F_el = (S_n * g.delta) * splat(2.0 / 3.0);
   // EDEM normal damping (damping_edem.h).
   const D4 v_n = dot(g.v_rel, g.n);
-  const D4 beta_k = splat(1.8257418583505538) * constant(L, &LawConstants::beta);
+  const D4 beta_k = splat(1.8257418583505538) * C.beta;
   const D4 gamma_n = beta_k * sqrt4(S_n * g.m_star);
   const D4 F_n = F_el - gamma_n * v_n;
 
   // Mindlin (tangential_mindlin.h).
-  const D4 S_t = (splat(8.0) * constant(L, &LawConstants::G_star)) * root;
+  const D4 S_t = (splat(8.0) * C.G_star) * root;
   const V3 v_t = g.v_rel - v_n * g.n;
   const D4 len0 = sqrt4(dot(dt_spring, dt_spring));
   {
@@ -135,7 +153,7 @@ struct LawOutput {
   const D4 gamma_t = beta_k * sqrt4(S_t * g.m_star);
   const V3 F_damp = (-gamma_t) * v_t;
   V3 F_t = (-S_t) * dt_spring + F_damp;
-  const D4 F_max = constant(L, &LawConstants::mu_s) * F_el;
+  const D4 F_max = C.mu_s * F_el;
   const D4 F_sq = dot(F_t, F_t);
   // |F_t| = √F_sq > F_max (the scalar code's test, with the correctly rounded root) cannot hold
   // where F_sq < F_max² (1 − 2⁻⁴⁰) as computed, F_max² finite: the three roundings on the way
@@ -156,12 +174,12 @@ struct LawOutput {
 
   // cdt rolling resistance (rolling_cdt.h); zero where it is off.
   LawOutput out{F_n * g.n + F_t, {zero, zero, zero}, {zero, zero, zero}};  // the force: model.h
-  const M4 rolling = constant(L, &LawConstants::rolling) > zero;
+  const M4 rolling = C.rolling > zero;
   if (rolling[0] || rolling[1] || rolling[2] || rolling[3]) {
     const V3 w_roll = g.w_rel - dot(g.w_rel, g.n) * g.n;
     const D4 w_mag = sqrt4(dot(w_roll, w_roll));
     const D4 rate = dt * (g.lever_i * g.inv_I_i + g.lever_j * g.inv_I_j);
-    D4 M = constant(L, &LawConstants::mu_r) * F_el;
+    D4 M = C.mu_r * F_el;
     const D4 limit = w_mag / rate;
     M = pick(rate > zero, pick(limit < M, limit, M), M);  // std::min(M, limit)
     const V3 w_hat = (splat(1.0) / w_mag) * w_roll;
@@ -181,15 +199,17 @@ struct LawOutput {
   return every(sphere) ? r_less : pick(sphere, r_less, sqrt4(dot(arm, arm)));
 }
 
-template <int kLever>
+/// kSpheres: every body is one sphere at its centre of mass, so a sub-sphere's slot is its body's
+/// and its position is its body's, to the bit (World::kick_and_drift copies it).
+template <int kLever, bool kSpheres>
 [[gnu::always_inline]] inline void four_pairs(const Arrays& A, const int* P, int lanes_used) {
   int I[4], J[4], BI[4], BJ[4];
   const LawConstants* L[4];
   for (int l = 0; l < 4; ++l) {
     I[l] = A.pair_ij[2 * P[l]];
     J[l] = A.pair_ij[2 * P[l] + 1];
-    BI[l] = A.sub_body[I[l]];
-    BJ[l] = A.sub_body[J[l]];
+    BI[l] = kSpheres ? I[l] : A.sub_body[I[l]];
+    BJ[l] = kSpheres ? J[l] : A.sub_body[J[l]];
     L[l] = &A.law[A.species[BI[l]] * A.n_species + A.species[BJ[l]]];
   }
   // Geometry (World::pair_forces).
@@ -204,11 +224,14 @@ template <int kLever>
   g.m_star = gather(A.pair_star, P, 2, 1);
   const D4 r_less = r_i - splat(0.5) * g.delta;  // r_i − δ/2
   const V3 c = xi - r_less * g.n;                // contact point
-  const V3 arm_i = c - gather3(A.x, BI), arm_j = c - gather3(A.x, BJ);
+  const V3 arm_i = c - (kSpheres ? xi : gather3(A.x, BI)), arm_j = c - (kSpheres ? xj : gather3(A.x, BJ));
   const V3 w_i = gather3(A.w, BI), w_j = gather3(A.w, BJ);
   g.v_rel = (gather3(A.v, BI) + cross(w_i, arm_i)) - (gather3(A.v, BJ) + cross(w_j, arm_j));
   g.w_rel = w_i - w_j;
-  if constexpr (kLever == 0) {
+  if constexpr (kLever == 0 && kSpheres) {
+    g.lever_i = r_less;
+    g.lever_j = r_j - splat(0.5) * g.delta;
+  } else if constexpr (kLever == 0) {
     g.lever_i = lever_to_centre(all_set(A.single_sphere, BI), r_less, arm_i);
     g.lever_j = lever_to_centre(all_set(A.single_sphere, BJ), r_j - splat(0.5) * g.delta, arm_j);
   } else if constexpr (kLever == 1) {
@@ -219,8 +242,8 @@ template <int kLever>
   }
   g.inv_I_i = gather(A.inv_I_min, BI, 1, 0);
   g.inv_I_j = gather(A.inv_I_min, BJ, 1, 0);
-  V3 dt_spring = {gather(A.hist, P, 6, 0), gather(A.hist, P, 6, 1), gather(A.hist, P, 6, 2)};
-  const LawOutput r = law(L, g, dt_spring, splat(A.dt));
+  V3 dt_spring = gather3(A.hist, P, 6);
+  const LawOutput r = law(constants(L), g, dt_spring, splat(A.dt));
   // The torques about the centres (World::pair_forces).
   const V3 torque_i = cross(arm_i, r.force) + r.roll_i;
   const V3 torque_j = cross(arm_j, -r.force) + r.roll_j;
@@ -273,17 +296,17 @@ template <int kLever>
   g.lever_j = zero;
   g.inv_I_i = gather(A.inv_I_min, B, 1, 0);
   g.inv_I_j = zero;
-  V3 dt_spring = {gather(A.wall_hist, H, 6, 0), gather(A.wall_hist, H, 6, 1), gather(A.wall_hist, H, 6, 2)};
-  const LawOutput res = law(L, g, dt_spring, splat(A.dt));
+  V3 dt_spring = gather3(A.wall_hist, H, 6);
+  const LawOutput res = law(constants(L), g, dt_spring, splat(A.dt));
   scatter3(A.wall_hist, H, 6, 0, dt_spring);
   const int lane[4] = {0, 1, 2, 3};
   scatter3(out, lane, 6, 0, res.force);
   scatter3(out, lane, 6, 3, cross(arm, res.force) + res.roll_i);
 }
 
-template <int kLever>
+template <int kLever, bool kSpheres>
 void all_pairs(const Arrays& a, const int* pairs, int n) {
-  for (int k = 0; k < n; k += 4) four_pairs<kLever>(a, pairs + k, n - k < 4 ? n - k : 4);
+  for (int k = 0; k < n; k += 4) four_pairs<kLever, kSpheres>(a, pairs + k, n - k < 4 ? n - k : 4);
 }
 
 template <int kLever>
@@ -292,10 +315,18 @@ void all_walls(const Arrays& a, const WallContact* c, double* out, int n) {
 }
 
 void run_pairs(const Arrays& a, const int* pairs, int n) {
+  if (a.spheres) {
+    switch (a.lever) {
+      case 0: all_pairs<0, true>(a, pairs, n); break;
+      case 1: all_pairs<1, true>(a, pairs, n); break;
+      default: all_pairs<2, true>(a, pairs, n); break;
+    }
+    return;
+  }
   switch (a.lever) {
-    case 0: all_pairs<0>(a, pairs, n); break;
-    case 1: all_pairs<1>(a, pairs, n); break;
-    default: all_pairs<2>(a, pairs, n); break;
+    case 0: all_pairs<0, false>(a, pairs, n); break;
+    case 1: all_pairs<1, false>(a, pairs, n); break;
+    default: all_pairs<2, false>(a, pairs, n); break;
   }
 }
 
