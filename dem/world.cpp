@@ -295,7 +295,11 @@ void World::finalize() {
   add_gravity();
   pair_forces();
   wall_forces();
-  if (def_.threads > 1) gather_forces(false);
+  if (def_.threads > 1) {
+    gather_forces(false);
+  } else {
+    add_wall_results();
+  }
 }
 
 int World::wall_index(const std::string& name) const {
@@ -303,11 +307,6 @@ int World::wall_index(const std::string& name) const {
     if (walls_[k].def.name == name) return k;
   }
   return -1;
-}
-
-void World::half_kick() {
-  const int nb = n_bodies();
-  for (int b = 0; b < nb; ++b) kick(b);
 }
 
 bool World::subs_moved_past_skin(int s0, int s1) const {
@@ -318,10 +317,80 @@ bool World::subs_moved_past_skin(int s0, int s1) const {
   return false;
 }
 
-bool World::kick_and_drift(bool check_skin) {
+namespace {
+
+/// The plain doubles of a vector of Vec3 (three per element).
+double* flat(std::vector<Vec3>& v) { return reinterpret_cast<double*>(v.data()); }
+
+}  // namespace
+
+bool World::kick_and_drift_spheres(bool check_skin, bool gravity) {
+  // kick_and_drift's operations for a world of spheres (body slot = sub-sphere slot), in their
+  // order, on the plain arrays in locals.
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "flat() reads a Vec3 as three doubles");
+  const int nb = n_bodies();
+  const double h = 0.5 * dt_, dt = dt_, limit2 = 0.25 * skin_ * skin_;
+  const double g[3] = {def_.gravity.x(), def_.gravity.y(), def_.gravity.z()};
+  double *x = flat(x_), *v = flat(v_), *w = flat(w_), *L = flat(L_), *f = flat(f_), *tau = flat(tau_);
+  double* sx = flat(sub_x_);
+  const double *built = flat(sub_x_built_), *inv_I = flat(inv_I_);
+  const double *m = m_.data(), *inv_m = inv_m_.data();
+  bool moved = false;
+#pragma omp for schedule(static) nowait
+  for (int b = 0; b < nb; ++b) {
+    const double a = h * inv_m[b];  // World::kick
+    const double inv_I_b = inv_I[3 * b];
+    double d2[3];
+    for (int k = 0; k < 3; ++k) {
+      const int e = 3 * b + k;
+      v[e] += a * f[e];
+      L[e] += h * tau[e];
+      w[e] = L[e] * inv_I_b;
+      if (gravity) {
+        f[e] = m[b] * g[k];
+        tau[e] = 0.0;
+      }
+      x[e] += dt * v[e];  // drift
+      sx[e] = x[e];
+      const double u = sx[e] - built[e];
+      d2[k] = u * u;
+    }
+    moved = moved || (check_skin && (d2[0] + d2[1]) + d2[2] > limit2);  // squaredNorm's order
+  }
+  return moved;
+}
+
+void World::walls_and_kick_spheres() {
+  const int nb = n_bodies();
+  const double h = 0.5 * dt_;
+  double *v = flat(v_), *w = flat(w_), *L = flat(L_), *f = flat(f_), *tau = flat(tau_);
+  const double *wf = flat(wall_force_), *wt = flat(wall_torque_), *inv_I = flat(inv_I_);
+  const double* inv_m = inv_m_.data();
+  const std::uint32_t* touch = wall_touch_.data();
+  for (int b = 0; b < nb; ++b) {
+    const double a = h * inv_m[b];  // World::kick after add_wall_results
+    const double inv_I_b = inv_I[3 * b];
+    const bool walls = touch[b] != 0;
+    for (int k = 0; k < 3; ++k) {
+      const int e = 3 * b + k;
+      if (walls) {
+        f[e] += wf[e];
+        tau[e] += wt[e];
+      }
+      v[e] += a * f[e];
+      L[e] += h * tau[e];
+      w[e] = L[e] * inv_I_b;
+    }
+  }
+}
+
+bool World::kick_and_drift(bool check_skin, bool gravity) {
+  if (all_spheres_) return kick_and_drift_spheres(check_skin, gravity);
   // Each body alone: its half kick, then its drift (positions, orientation, sub-sphere
   // positions); walls move in step() before this. With `check_skin`, whether a sub-sphere of
-  // this thread's bodies moved more than skin/2 since the last build. No barrier at the end.
+  // this thread's bodies moved more than skin/2 since the last build. With `gravity`, the body's
+  // force and torque start again from gravity once the kick has used them (add_gravity's values;
+  // a team's gather_forces sets them whole instead). No barrier at the end.
   // Clumps are turned kLanes at a time (rotate_bodies): a clump waits, kicked and moved, until
   // the next ones join it or this thread's share of bodies ends.
   const int nb = n_bodies();
@@ -344,6 +413,10 @@ bool World::kick_and_drift(bool check_skin) {
 #pragma omp for schedule(static) nowait
   for (int b = 0; b < nb; ++b) {
     kick(b);
+    if (gravity) {
+      f_[b] = m_[b] * def_.gravity;
+      tau_[b].setZero();
+    }
     x_[b] += dt_ * v_[b];
     if (single_sphere_[b]) {
       sub_x_[sub_begin_[b]] = x_[b];
@@ -818,7 +891,6 @@ void World::wall_forces_lanes() {
   }
   flush();
 #pragma omp barrier
-  if (def_.threads <= 1) add_wall_results();  // else gather_forces adds them after the pairs
 }
 
 void World::wall_forces() {
@@ -865,7 +937,6 @@ void World::wall_forces() {
     wall_torque_[s] = T_sum;
     wall_touch_[s] = touch;
   }
-  if (def_.threads <= 1) add_wall_results();  // else gather_forces adds them after the pairs
 }
 
 void World::add_wall_results() {
@@ -874,6 +945,22 @@ void World::add_wall_results() {
     if (!wall_touch_[s]) continue;
     f_[sub_body_[s]] += wall_force_[s];
     tau_[sub_body_[s]] += wall_torque_[s];
+  }
+}
+
+void World::walls_and_kick() {
+  if (all_spheres_) {
+    walls_and_kick_spheres();
+    return;
+  }
+  const int nb = n_bodies();
+  for (int b = 0; b < nb; ++b) {
+    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) {
+      if (!wall_touch_[s]) continue;
+      f_[b] += wall_force_[s];
+      tau_[b] += wall_torque_[s];
+    }
+    kick(b);
   }
 }
 
@@ -918,7 +1005,7 @@ void World::gather_forces(bool and_kick) {
 }
 
 void World::step_team(std::exception_ptr& error) {
-  update_neighbours_team(kick_and_drift(true), error);
+  update_neighbours_team(kick_and_drift(true, false), error);
   if (error) return;  // set in the single construct, seen by every thread after its barrier
   pair_forces();
   wall_forces();
@@ -937,12 +1024,10 @@ void World::step() {
     step_team(error);
     if (error) std::rethrow_exception(error);
   } else {
-    kick_and_drift(false);
-    update_neighbours(subs_moved_past_skin(0, n_subs()));  // one flat pass, stopping at the first
-    add_gravity();
+    update_neighbours(kick_and_drift(true, true));
     pair_forces();
     wall_forces();
-    half_kick();
+    walls_and_kick();
   }
   time_ += dt_;
   ++steps_;

@@ -177,7 +177,7 @@ class World {
   // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside step()'s team
   // each thread takes its share; called outside a team (finalize, one thread) they run whole.
   void step_team(std::exception_ptr& error);  // the step's phases, run by every thread of the team
-  bool kick_and_drift(bool check_skin);       // shared, per body: half kick, drift, skin test if asked (no barrier)
+  bool kick_and_drift(bool check_skin, bool gravity);  // shared, per body: half kick, drift, skin test and forces reset to gravity if asked (no barrier)
   bool subs_moved_past_skin(int s0, int s1) const;  // a sub-sphere in [s0, s1) moved > skin/2 since the build
   void update_neighbours(bool moved);         // rebuild if a sub-sphere (`moved`) or a wall moved past skin/2
   bool walls_moved_past_skin() const;         // a wall moved > skin/2 since the last build
@@ -199,7 +199,6 @@ class World {
     L_[b] += h * tau_[b];
     update_omega(b);
   }
-  void half_kick();
   void update_omega(int b) {  // ω = R I⁻¹ Rᵀ L; a sphere's I is isotropic
     if (single_sphere_[b]) {
       w_[b] = L_[b] * inv_I_[b].x();
@@ -215,6 +214,9 @@ class World {
     tau_[bj] += r.torque_j;
   }
   void add_wall_results();  // every sub-sphere's wall force and torque onto its body, in sub-sphere order
+  void walls_and_kick();    // one thread: per body, add_wall_results' additions, then its half kick
+  bool kick_and_drift_spheres(bool check_skin, bool gravity);  // the two above for a world of spheres
+  void walls_and_kick_spheres();
   static constexpr int kLanes = 4;           // clumps turned together in rotate_bodies
   void rotate_bodies(const int* b, int n);    // n <= kLanes bodies' orientation updates in lockstep
   void compute_time_step();
