@@ -830,19 +830,21 @@ void World::pair_forces() {
 }
 
 template <class OnTouch>
-[[gnu::always_inline]] inline void World::touching_walls(int s, OnTouch&& on_touch) {
+[[gnu::always_inline]] inline void World::touching_walls(int s, std::uint32_t touched, OnTouch&& on_touch) {
+  // A history is not zero only where the sub-sphere touched the wall at the last step
+  // (`touched`, its wall_touch_ bits then): only those are reset.
   const int nw = n_walls();
   const double r = sub_r_[s];
   const std::uint32_t near = wall_near_[s];
   for (int k = 0; k < nw; ++k) {
     ContactHistory& h = wall_hist_[static_cast<size_t>(s) * nw + k];
     if (!(near & (1u << k))) {
-      h = ContactHistory{};
+      if (touched & (1u << k)) h = ContactHistory{};
       continue;
     }
     const WallHit hit = walls_[k].query(sub_x_[s]);
     if (hit.distance >= r || hit.distance <= -r) {
-      h = ContactHistory{};
+      if (touched & (1u << k)) h = ContactHistory{};
       continue;
     }
     on_touch(k, hit, h);
@@ -882,9 +884,10 @@ void World::wall_forces_lanes() {
   };
   for (int s = s0; s < s1; ++s) {
     const std::uint32_t near = wall_near_[s];
-    if (near == 0 && wall_touch_[s] == 0) continue;
+    const std::uint32_t touched = wall_touch_[s];
+    if (near == 0 && touched == 0) continue;
     wall_touch_[s] = 0;  // until its contacts are summed
-    touching_walls(s, [&](int k, const WallHit& hit, ContactHistory&) {
+    touching_walls(s, touched, [&](int k, const WallHit& hit, ContactHistory&) {
       listed[m++] = {s, k, {hit.normal.x(), hit.normal.y(), hit.normal.z(), hit.distance}};
     });
     if (m >= kWallChunk) flush();
@@ -909,7 +912,7 @@ void World::wall_forces() {
     const int b = sub_body_[s];
     const double r = sub_r_[s];
     if (wall_near_[s] == 0 && wall_touch_[s] == 0) continue;
-    touching_walls(s, [&](int k, const WallHit& hit, ContactHistory& h) {
+    touching_walls(s, wall_touch_[s], [&](int k, const WallHit& hit, ContactHistory& h) {
       ContactGeometry g;
       g.n = hit.normal;
       g.delta = r - hit.distance;

@@ -188,9 +188,10 @@ class World {
   void pair_forces();                         // shared, per pair (no barrier after it)
   void wall_forces();                         // shared, per sub-sphere
   /// Sub-sphere s against the walls near it, in wall order: on_touch(k, hit, history) for each
-  /// it touches; the others' histories reset.
+  /// it touches; the others' histories reset where it touched them at the last step (bits of
+  /// `touched`).
   template <class OnTouch>
-  void touching_walls(int s, OnTouch&& on_touch);
+  void touching_walls(int s, std::uint32_t touched, OnTouch&& on_touch);
   void gather_forces(bool and_kick);          // several threads, shared per body: gravity + pairs + walls (no barrier: the team's end is one)
   void add_gravity();
   void kick(int b) {  // half a step of the force and torque onto body b's momenta
