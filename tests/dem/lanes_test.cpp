@@ -160,6 +160,47 @@ TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
   arrays.wall_law = law.data();  // two species × two walls
   arrays.n_walls = 2;
   arrays.dt = 1e-5;
+  // The sphere-world variant (Arrays::spheres: every body one sphere, its position the
+  // sub-sphere's) and the additions onto the bodies (Arrays::f, tau) through both builds too.
+  const std::vector<char> all_single(2 * n, 1);
+  std::vector<double> f0(6 * n), tau0(6 * n);
+  for (size_t k = 0; k < f0.size(); ++k) {
+    f0[k] = rng.uniform(-1e-2, 1e-2);
+    tau0[k] = rng.uniform(-1e-5, 1e-5);
+  }
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool spheres = variant & 1, add = variant & 2;
+    arrays.spheres = spheres;
+    arrays.single_sphere = spheres ? all_single.data() : single.data();
+    arrays.x = spheres ? sub_x.data() : x.data();
+    std::vector<double> hist_a = hist, hist_b = hist, f_a = f0, f_b = f0, tau_a = tau0, tau_b = tau0;
+    for (int lever = 0; lever < 3; ++lever) {
+      arrays.lever = lever;
+      std::vector<double> res_a(9 * n, -1.0), res_b(9 * n, -2.0);
+      arrays.f = add ? f_a.data() : nullptr;
+      arrays.tau = add ? tau_a.data() : nullptr;
+      arrays.hist = hist_a.data();
+      arrays.result = res_a.data();
+      best.pairs(arrays, pairs.data(), n);
+      arrays.f = add ? f_b.data() : nullptr;
+      arrays.tau = add ? tau_b.data() : nullptr;
+      arrays.hist = hist_b.data();
+      arrays.result = res_b.data();
+      base.pairs(arrays, pairs.data(), n);
+      EXPECT_EQ(std::memcmp(hist_a.data(), hist_b.data(), hist_a.size() * sizeof(double)), 0) << variant << lever;
+      if (add) {
+        EXPECT_EQ(std::memcmp(f_a.data(), f_b.data(), f_a.size() * sizeof(double)), 0) << variant << lever;
+        EXPECT_EQ(std::memcmp(tau_a.data(), tau_b.data(), tau_a.size() * sizeof(double)), 0) << variant << lever;
+        EXPECT_NE(f_a, f0) << variant << lever;  // the pairs were added
+      } else {
+        EXPECT_EQ(std::memcmp(res_a.data(), res_b.data(), res_a.size() * sizeof(double)), 0) << variant << lever;
+      }
+    }
+  }
+  arrays.spheres = false;
+  arrays.single_sphere = single.data();
+  arrays.x = x.data();
+  arrays.f = arrays.tau = nullptr;
   for (int lever = 0; lever < 3; ++lever) {
     arrays.lever = lever;
     std::vector<double> hist_a = hist, hist_b = hist, res_a(9 * n, -1.0), res_b(9 * n, -2.0);
