@@ -943,12 +943,8 @@ void World::wall_forces() {
 }
 
 void World::add_wall_results() {
-  const int n = n_subs();
-  for (int s = 0; s < n; ++s) {
-    if (!wall_touch_[s]) continue;
-    f_[sub_body_[s]] += wall_force_[s];
-    tau_[sub_body_[s]] += wall_torque_[s];
-  }
+  const int nb = n_bodies();
+  for (int b = 0; b < nb; ++b) add_walls_of(b, f_[b], tau_[b]);
 }
 
 void World::walls_and_kick() {
@@ -958,11 +954,7 @@ void World::walls_and_kick() {
   }
   const int nb = n_bodies();
   for (int b = 0; b < nb; ++b) {
-    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) {
-      if (!wall_touch_[s]) continue;
-      f_[b] += wall_force_[s];
-      tau_[b] += wall_torque_[s];
-    }
+    add_walls_of(b, f_[b], tau_[b]);
     kick(b);
   }
 }
@@ -996,11 +988,7 @@ void World::gather_forces(bool and_kick) {
         t += r.torque_i;
       }
     }
-    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) {
-      if (!wall_touch_[s]) continue;
-      f += wall_force_[s];
-      t += wall_torque_[s];
-    }
+    add_walls_of(b, f, t);
     f_[b] = f;
     tau_[b] = t;
     if (and_kick) kick(b);

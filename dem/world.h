@@ -214,7 +214,14 @@ class World {
     tau_[bi] += r.torque_i;
     tau_[bj] += r.torque_j;
   }
-  void add_wall_results();  // every sub-sphere's wall force and torque onto its body, in sub-sphere order
+  void add_walls_of(int b, Vec3& f, Vec3& t) const {  // body b's sub-spheres' wall results onto f, t, in sub-sphere order
+    for (int s = sub_begin_[b]; s < sub_begin_[b + 1]; ++s) {
+      if (!wall_touch_[s]) continue;
+      f += wall_force_[s];
+      t += wall_torque_[s];
+    }
+  }
+  void add_wall_results();  // every body's add_walls_of onto its force and torque
   void walls_and_kick();    // one thread: per body, add_wall_results' additions, then its half kick
   bool kick_and_drift_spheres(bool check_skin, bool gravity);  // the two above for a world of spheres
   void walls_and_kick_spheres();
