@@ -2,7 +2,8 @@
 # Per-step cost against size: the S-Al sphere pile (examples/paper/S-Al.json, G/100) with N
 # spheres in a tube widened as sqrt(N/845) so that the column keeps its height, the first 0.2 s
 # (the falling column: 3,413 steps), one thread. Prints, per N, the wall time, the sub-sphere-
-# steps per second of the run (demcal's result.json), ns per sub-sphere-step and the peak memory
+# steps per second of the run (demcal's result.json), ns per sub-sphere-step over the whole run and
+# over the stepping alone (the run less its insertion and set-up, result.json's setup_s), and the peak memory
 # per sub-sphere (GNU time's maximum resident set).
 #
 #   bench/scaling.sh                       N = 1000 10000 100000 200000 (about 5 minutes)
@@ -39,12 +40,17 @@ for n in sizes:
     rows.append({"n": int(n), "sub_spheres": subs, "steps": r["steps"], "wall_s": float(wall),
                  "sim_wall_s": r["wall_s"], "sub_sphere_steps_per_s": r["sub_sphere_steps_per_s"],
                  "ns_per_sub_sphere_step": 1e9 / r["sub_sphere_steps_per_s"],
+                 "setup_s": r["setup_s"],
+                 "ns_per_sub_sphere_step_stepping": 1e9 * (r["wall_s"] - r["setup_s"]) / (subs * r["steps"]),
                  "rebuilds": r["neighbour_rebuilds"], "maxrss_kb": int(rss_kb),
                  "bytes_per_sub_sphere": int(rss_kb) * 1024 / subs})
-    print(f"N {n:>7}: {rows[-1]['ns_per_sub_sphere_step']:6.1f} ns per sub-sphere-step, "
+    print(f"N {n:>7}: {rows[-1]['ns_per_sub_sphere_step']:6.1f} ns per sub-sphere-step "
+          f"({rows[-1]['ns_per_sub_sphere_step_stepping']:6.1f} without the {r['setup_s']:.2f} s set-up), "
           f"{rows[-1]['sub_sphere_steps_per_s'] / 1e6:5.2f} M/s, {rows[-1]['rebuilds']} rebuilds, "
           f"{rows[-1]['bytes_per_sub_sphere']:7.0f} B per sub-sphere (peak RSS {int(rss_kb) / 1024:.0f} MiB)",
           file=sys.stderr)
-base = min(r["ns_per_sub_sphere_step"] for r in rows)
-print(json.dumps({"rows": rows, "max_over_min_cost": max(r["ns_per_sub_sphere_step"] for r in rows) / base}))
+def spread(key):
+    return max(r[key] for r in rows) / min(r[key] for r in rows)
+print(json.dumps({"rows": rows, "max_over_min_cost": spread("ns_per_sub_sphere_step"),
+                  "max_over_min_cost_stepping": spread("ns_per_sub_sphere_step_stepping")}))
 EOF

@@ -144,6 +144,10 @@ class World {
   /// stored now (for tests and diagnostics: the accessors above never need it).
   std::int64_t sorts() const { return sorts_; }
   int slot_of(int b) const { return body_slot_[b]; }
+  /// A body's state by storage slot (0 ≤ slot < n_bodies()): for scans over every body whose
+  /// result does not depend on the order, which then read the arrays front to back.
+  const Vec3& position_at_slot(int slot) const { return x_[slot]; }
+  const Vec3& velocity_at_slot(int slot) const { return v_[slot]; }
   Wall& wall(int k) { return walls_[k]; }
   const Wall& wall(int k) const { return walls_[k]; }
   int n_walls() const { return static_cast<int>(walls_.size()); }

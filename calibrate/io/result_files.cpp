@@ -85,6 +85,7 @@ json repose_result_json(const SimulateJob& job, const dem::ReposeTestResult& r) 
   j["lift_end_s"] = r.lift_end_s;
   j["settled"] = r.settled;
   j["wall_s"] = r.wall_s;
+  j["setup_s"] = r.setup_s;
   j["threads"] = r.threads;
   j["sub_sphere_steps_per_s"] = r.sub_sphere_steps_per_s;
   char hash[32];

@@ -21,10 +21,11 @@ struct Seed {
   double scale;
 };
 
-/// Spatial hash of placed bounding spheres for the insertion's overlap test.
+/// Spatial hash of placed bounding spheres for the insertion's overlap test. A cell keeps its
+/// spheres' centres and radii itself, so a test reads the 27 cells' lists and no other array.
 class InsertionHash {
  public:
-  explicit InsertionHash(double cell) : cell_(cell) {}
+  InsertionHash(double cell, size_t expected) : cell_(cell) { cells_.reserve(expected); }
   bool overlaps(const Vec3& p, double r, double gap) const {
     const auto [cx, cy, cz] = key(p);
     for (int dz = -1; dz <= 1; ++dz)
@@ -32,21 +33,23 @@ class InsertionHash {
         for (int dx = -1; dx <= 1; ++dx) {
           auto it = cells_.find(pack(cx + dx, cy + dy, cz + dz));
           if (it == cells_.end()) continue;
-          for (int k : it->second) {
-            const double reach = r + radius_[k] + gap;
-            if ((centre_[k] - p).squaredNorm() < reach * reach) return true;
+          for (const Placed& k : it->second) {
+            const double reach = r + k.r + gap;
+            if ((k.centre - p).squaredNorm() < reach * reach) return true;
           }
         }
     return false;
   }
   void add(const Vec3& p, double r) {
     const auto [cx, cy, cz] = key(p);
-    cells_[pack(cx, cy, cz)].push_back(static_cast<int>(centre_.size()));
-    centre_.push_back(p);
-    radius_.push_back(r);
+    cells_[pack(cx, cy, cz)].push_back({p, r});
   }
 
  private:
+  struct Placed {
+    Vec3 centre;
+    double r;
+  };
   std::tuple<long, long, long> key(const Vec3& p) const {
     return {static_cast<long>(std::floor(p.x() / cell_)), static_cast<long>(std::floor(p.y() / cell_)),
             static_cast<long>(std::floor(p.z() / cell_))};
@@ -55,9 +58,7 @@ class InsertionHash {
     return ((x + 1048576LL) << 42) | ((y + 1048576LL) << 21) | (z + 1048576LL);
   }
   double cell_;
-  std::unordered_map<long long, std::vector<int>> cells_;
-  std::vector<Vec3> centre_;
-  std::vector<double> radius_;
+  std::unordered_map<long long, std::vector<Placed>> cells_;
 };
 
 double plate_z() { return 0.0; }
@@ -102,7 +103,7 @@ std::vector<BodyDef> insert_population(const ReposeTestDef& def) {
                           ? kPi * 0.25 * def.tube_inner_diameter * def.tube_inner_diameter
                           : def.box_size.x() * def.box_size.y();
   double top = plate_z() + solid_volume / (def.fill_fraction * area);
-  InsertionHash hash(2.0 * r_sub_max + gap);
+  InsertionHash hash(2.0 * r_sub_max + gap, seeds.size());
   std::vector<BodyDef> bodies;
   bodies.reserve(seeds.size());
   const int max_tries = 2000;
@@ -186,6 +187,7 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
     world.add_body(b);
   }
   world.finalize();
+  const double setup_s = elapsed();
   world.set_stop_flag(stop);
   const int plate_k = world.wall_index("plate");
   const int lift_k = world.wall_index(lifted);
@@ -206,7 +208,7 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
   double rest_since = -1;
   auto max_speed = [&] {
     double v2 = 0;
-    for (int b = 0; b < world.n_bodies(); ++b) v2 = std::max(v2, world.velocity(b).squaredNorm());
+    for (int s = 0; s < world.n_bodies(); ++s) v2 = std::max(v2, world.velocity_at_slot(s).squaredNorm());
     return std::sqrt(v2);
   };
   auto highest_top = [&] {
@@ -239,20 +241,25 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
   constexpr std::int64_t kFaultCheckSteps = 10;
   constexpr double kMaxSpeed = 50.0;  // m/s; a seed dropped from 1 m reaches 4.4 m/s
   const double domain = 20.0 * std::max({def.tube_inner_diameter, def.tube_height, def.box_size.maxCoeff(), 0.05});
+  auto fault = [&](const Vec3& x, const Vec3& v) -> const char* {
+    if (!x.allFinite() || !v.allFinite()) return "has a position or velocity that is not finite (NaN or Inf)";
+    if (std::abs(x.x()) > domain || std::abs(x.y()) > domain || x.z() < plate_z() - 0.1 * domain ||
+        x.z() > plate_z() + domain) {
+      return "left the domain of the test";
+    }
+    if (v.squaredNorm() > kMaxSpeed * kMaxSpeed) return "moves faster than 50 m/s (the energy blew up)";
+    return nullptr;
+  };
   auto check_state = [&] {
+    // In storage order (the arrays front to back); only where a body is at fault, again by body
+    // number, so that the message names the first one.
+    bool any = false;
+    for (int s = 0; s < world.n_bodies() && !any; ++s) any = fault(world.position_at_slot(s), world.velocity_at_slot(s)) != nullptr;
+    if (!any) return;
     for (int b = 0; b < world.n_bodies(); ++b) {
       const Vec3& x = world.position(b);
       const Vec3& v = world.velocity(b);
-      const char* what = nullptr;
-      if (!x.allFinite() || !v.allFinite()) {
-        what = "has a position or velocity that is not finite (NaN or Inf)";
-      } else if (std::abs(x.x()) > domain || std::abs(x.y()) > domain || x.z() < plate_z() - 0.1 * domain ||
-                 x.z() > plate_z() + domain) {
-        what = "left the domain of the test";
-      } else if (v.squaredNorm() > kMaxSpeed * kMaxSpeed) {
-        what = "moves faster than 50 m/s (the energy blew up)";
-      }
-      if (what) {
+      if (const char* what = fault(x, v)) {
         std::ostringstream msg;
         msg << "numerical fault at t = " << world.time() << " s (step " << world.steps() << "): body " << b
             << " (species " << world.species_of(b) << ") " << what << "; position (" << x.x() << ", " << x.y()
@@ -311,6 +318,7 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
   res.rebuilds = world.rebuilds();
   res.simulated_s = world.time();
   res.wall_s = elapsed();
+  res.setup_s = setup_s;
   res.sub_sphere_steps_per_s = res.wall_s > 0 ? double(res.n_subs) * res.steps / res.wall_s : 0;
   res.state_hash = world.state_hash();
   for (int s = 0; s < world.n_subs(); ++s) {

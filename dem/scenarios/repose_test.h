@@ -93,8 +93,9 @@ struct ReposeTestResult {
   std::int64_t steps = 0, rebuilds = 0;
   double simulated_s = 0, settle_end_s = 0, lift_end_s = 0;
   bool settled = false;
-  double wall_s = 0;
-  double sub_sphere_steps_per_s = 0;
+  double wall_s = 0;                   ///< the whole run: insertion, set-up, steps, measurement (unit: s)
+  double setup_s = 0;                  ///< of which the insertion and the world's set-up (unit: s)
+  double sub_sphere_steps_per_s = 0;   ///< over wall_s
   int threads = 1;
   std::uint64_t state_hash = 0;
 };
