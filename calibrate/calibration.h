@@ -53,6 +53,9 @@ struct CalibrationSettings {
   /// 0 = a fixed design of `replicates` per value. (unit: dimensionless, the coefficient's)
   double interval_tolerance = 0;
   int max_replicates = 8;             ///< ceiling of the sequential design (unit: packings per value)
+  /// Surrogate steps: a confirming run also where the data do not determine the coefficient
+  /// (its value is then the middle of the allowed range, not a root: nothing to confirm).
+  bool confirm_always = false;
   FidelitySettings fidelity;          ///< off by default
 };
 
@@ -104,6 +107,7 @@ struct CoefficientResult {
   std::vector<double> fit_coefficients;
   std::vector<SweepPoint> sweep;      ///< the sweep's runs (multi-fidelity: at the cheap fidelity, without the shift)
   double confirm = 0;                 ///< simulated mean at the value (confirming run) (unit: deg)
+  bool confirmed = false;             ///< a confirming run was made (surrogate: not for a step the data do not determine, unless settings.confirm_always)
   int replicates = 0;                 ///< packings per sweep value at the end (the sequential design may add some)
   /// The sequential design's verdict: "fixed design", "determined", "measurement-limited",
   /// "out of reach", "at max_replicates".

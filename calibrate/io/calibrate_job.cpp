@@ -52,6 +52,9 @@ CalibrateJob parse_calibrate_job(const json& doc, const std::string& base_dir) {
   const std::int64_t max_reps = top.integer("max_replicates", std::max<std::int64_t>(8, reps));
   if (max_reps < reps || max_reps > 64) throw InputError("max_replicates", "must be a whole number in [replicates, 64]");
   s.max_replicates = static_cast<int>(max_reps);
+  const std::string confirm = top.string("confirm", "determined");
+  if (confirm != "determined" && confirm != "always") throw InputError("confirm", "must be determined or always");
+  s.confirm_always = confirm == "always";
 
   if (const json* sol = top.optional_value("solver")) {
     JsonReader r(*sol, "solver");

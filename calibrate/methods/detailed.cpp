@@ -396,6 +396,7 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
     value = res.value;
     root_found = res.converged;
     r.confirm = res.best_mean;
+    r.confirmed = true;
     add(note, "NLopt " + s.algorithm + ": " + res.stop + " after " + std::to_string(res.evaluations) +
                   " values; tolerance " + fmt(res.tolerance, 3) + "; the confirming value is the optimiser's best run");
     add(note, res.note);
@@ -439,12 +440,21 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
               "joint method does that)");
   if (iv.hull && id.note.find(iv.note) == std::string::npos) add(note, iv.note);
 
-  if (s.solver == "surrogate") {
+  if (s.solver == "surrogate" && !r.identifiable && !s.confirm_always) {
+    // The value passed on is the middle of the allowed range, not a root: there is nothing for a
+    // run to confirm, and the runs it would take are left out of the plan.
+    // (planned_requests and multi_fidelity's fallback: R reference packings, or replicates.)
+    const int R = s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates;
+    ctx.plan(-(r.fidelity.used && r.fidelity.constant ? R : s.replicates));
+    add(note, "no confirming run: the data do not determine the coefficient, so its value is the middle of the "
+              "allowed range, not a root (\"confirm\": \"always\" runs one anyway)");
+  } else if (s.solver == "surrogate") {
     std::string failures;
     // A multi-fidelity step confirms with its reference packings: the few runs at the reference.
     const int confirm_runs = r.fidelity.used && r.fidelity.constant && !r.fidelity.points.empty()
                                  ? static_cast<int>(r.fidelity.points.front().reference.size())
                                  : r.replicates;
+    r.confirmed = true;
     const std::vector<SweepPoint> c =
         observe(ctx, pair, e, base, {r.value}, phase + ": confirming run", failures, 0, confirm_runs);
     add(note, failures);

@@ -379,6 +379,7 @@ void run_joint(RunContext& ctx, CalibrationResult& out) {
     r.sim_std = sim_std;
     r.slope = Jac(best_e, j);
     r.confirm = J.best_means[best_e];
+    r.confirmed = true;
     r.fit = "joint weighted least squares over " + std::to_string(m) + " experiments (" + s.algorithm + ")";
     r.note = "sensitivities d " + s.observable + "/d mu: " + sens;
     r.identifiable = ident[j];

@@ -1,5 +1,5 @@
-// The calibrate job's multi-fidelity fields: what a good document sets, and every bad one
-// refused with an InputError that names its field.
+// The calibrate job's multi-fidelity and confirm fields: what a good document sets, and every
+// bad one refused with an InputError that names its field.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -57,6 +57,20 @@ TEST(CalibrateJob, BadFidelityNamesItsField) {
   json replay = job({{"stiffness_scale", 0.001}});
   replay["simulator"] = "replay";
   EXPECT_EQ(refused_field(replay), "fidelity");
+}
+
+TEST(CalibrateJob, ConfirmField) {
+  json doc = job({});
+  doc.erase("fidelity");
+  EXPECT_FALSE(parse_calibrate_job(doc).settings.confirm_always) << "default: only determined steps";
+  doc["confirm"] = "determined";
+  EXPECT_FALSE(parse_calibrate_job(doc).settings.confirm_always);
+  doc["confirm"] = "always";
+  EXPECT_TRUE(parse_calibrate_job(doc).settings.confirm_always);
+  doc["confirm"] = "sometimes";
+  EXPECT_EQ(refused_field(doc), "confirm");
+  doc["confirm"] = true;
+  EXPECT_EQ(refused_field(doc), "confirm");
 }
 
 }  // namespace

@@ -121,9 +121,13 @@ TEST(Methods, DetailedRecoversKnownRootsWithEveryFit) {
     EXPECT_FALSE(hts.identifiable) << fit;
     EXPECT_NE(hts.note.find("not determined"), std::string::npos);
     EXPECT_NEAR(r.coefficients.at("HT-S"), 0.5 * (hts.lo + hts.hi), 1e-12);
-    // One batch per sweep, one per confirming run, one for the validation set.
-    EXPECT_EQ(sim.batches(), 6 * 2 + 1) << fit;
-    EXPECT_EQ(r.requests, 6 * (5 + 1) * 3 + 2 * 3);
+    // Its value is no root, so no confirming run is made for it.
+    EXPECT_FALSE(hts.confirmed);
+    EXPECT_EQ(hts.requests, 5 * 3);
+    // One batch per sweep, one per confirming run of the five determined pairs, one for the
+    // validation set.
+    EXPECT_EQ(sim.batches(), 6 + 5 + 1) << fit;
+    EXPECT_EQ(r.requests, 6 * 5 * 3 + 5 * 3 + 2 * 3);
     ASSERT_EQ(r.validation.size(), 2u);
     EXPECT_LT(r.validation[0].relative_error, 0.05);
     ASSERT_FALSE(seen.empty());
@@ -132,6 +136,34 @@ TEST(Methods, DetailedRecoversKnownRootsWithEveryFit) {
     EXPECT_EQ(seen.back().phase, "done");
     EXPECT_EQ(seen[seen.size() - 2].phase, "validation");
     for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i].done, seen[i - 1].done);
+  }
+}
+
+TEST(Methods, ConfirmAlwaysAlsoRunsTheUndeterminedPair) {
+  // The HT-S step of the test above with "confirm": "always": the same sweep, value and
+  // verdict, and its confirming run at that value on the same packings.
+  for (const bool always : {false, true}) {
+    AnalyticSimulator sim(responses());
+    const MeasuredDataSet d = data_for(sim);
+    CalibrationSettings s;
+    s.replicates = 3;
+    s.sweep = {0.005, 0.05, 0.1, 0.14, 0.18};
+    s.confirm_always = always;
+    std::vector<CalibrationProgress> seen;
+    const CalibrationResult r = run_calibration(s, d, sim, [&](const CalibrationProgress& p) { seen.push_back(p); });
+    const CoefficientResult& hts = r.step("HT-S");
+    EXPECT_FALSE(hts.identifiable);
+    EXPECT_EQ(hts.confirmed, always);
+    EXPECT_EQ(hts.requests, (5 + (always ? 1 : 0)) * 3);
+    if (always) {
+      ParamValues at = r.coefficients;
+      EXPECT_NEAR(hts.confirm, sim.expected(hts.experiment, at), 4 * kNoise / std::sqrt(3.0));
+    }
+    for (const CoefficientResult& c : r.steps) EXPECT_EQ(c.confirmed, always || c.identifiable) << c.pair;
+    // The runs left out were taken off the plan: before "done" the plan is what was run.
+    ASSERT_GE(seen.size(), 2u);
+    EXPECT_EQ(seen[seen.size() - 2].phase, "validation");
+    EXPECT_EQ(seen[seen.size() - 2].planned, r.requests);
   }
 }
 
