@@ -25,7 +25,7 @@ BIN = os.environ.get("DEMCAL_BIN", str(ROOT / "build" / "demcal"))
 JOB = str(ROOT / "examples" / "calibrate" / "paper-unified-quick.json")
 TINY = ["--quiet", "--set", "dem.count_scale=0.04", "--set", "dem.max_s=4", "--set", "dem.workers=1",
         "--set", "replicates=2", "--set", "solver.sweep=[0.02,0.1,0.18]"]
-TIMING = {"wall_s", "sub_sphere_steps_per_s"}  # wall-clock: differ between any two runs
+TIMING = {"wall_s", "setup_s", "sub_sphere_steps_per_s"}  # wall-clock: differ between any two runs
 
 
 def mpirun(n, *extra):

@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT / "tests" / "api"))
 import service_harness as harness  # noqa: E402
 from mpi_common import mpirun_prefix, without  # noqa: E402
 
-TIMING = {"wall_s", "sub_sphere_steps_per_s", "started_at", "finished_at", "created_at"}
+TIMING = {"wall_s", "setup_s", "sub_sphere_steps_per_s", "started_at", "finished_at", "created_at"}
 TERMINAL = ("succeeded", "failed", "cancelled")
 
 
