@@ -132,14 +132,21 @@ def load(path):
         return json.load(f)
 
 
-def small_simulation(count=60, max_s=3.0, seed=1):
+def small_simulation(count=60, max_s=3.0, seed=1, stiffness_scale=0.01):
     """The paper's S-Al job at 1/100 of the stiffness with a handful of spheres."""
     job = load("examples/paper/S-Al.json")
-    job["name"] = f"S-Al, {count} spheres, G/100"
+    job["name"] = f"S-Al, {count} spheres, G x {stiffness_scale:g}"
     job["composition"] = {"S": count}
     job["seed"] = seed
-    job["time"] = {"rayleigh_fraction": 0.2, "stiffness_scale": 0.01, "max_s": max_s}
+    job["time"] = {"rayleigh_fraction": 0.2, "stiffness_scale": stiffness_scale, "max_s": max_s}
     return job
+
+
+def long_simulation(seed=1):
+    """A job still running seconds after it starts, however fast the machine: the whole S-Al pile
+    (845 spheres) at the paper's stiffness, about 24 s of one core on the reference machine (the
+    small piles settle in under a second there, before a test can catch them running)."""
+    return small_simulation(count=845, max_s=60, seed=seed, stiffness_scale=1.0)
 
 
 def small_calibration():

@@ -20,7 +20,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from service_harness import BIN, ROOT, Server, load, small_calibration, small_simulation
+from service_harness import BIN, ROOT, Server, load, long_simulation, small_calibration, small_simulation
 
 TERMINAL = ("succeeded", "failed", "cancelled")
 
@@ -258,7 +258,7 @@ class HostileClientTest(unittest.TestCase):
         self.assert_alive("after the slow connections")
 
     def test_event_streams_are_capped_and_do_not_starve_the_api(self):
-        status, body = self.server.post("/api/v1/jobs", small_simulation(count=300, max_s=60))
+        status, body = self.server.post("/api/v1/jobs", long_simulation())
         self.assertEqual(status, 201, body)
         job_id = body["id"]
         conns, statuses = [], []
@@ -296,7 +296,7 @@ class HostileClientTest(unittest.TestCase):
         try:
             statuses = []
             for seed in range(4):
-                status, body = self.server.post("/api/v1/jobs", small_simulation(count=300, max_s=60, seed=seed + 10))
+                status, body = self.server.post("/api/v1/jobs", long_simulation(seed=seed + 10))
                 statuses.append(status)
                 if status == 201:
                     ids.append(body["id"])
@@ -437,7 +437,7 @@ class StoreStartTest(unittest.TestCase):
     def test_a_job_that_keeps_crashing_the_server_is_failed_after_max_attempts(self):
         with tempfile.TemporaryDirectory(prefix="demcal-crash-") as tmp:
             srv = Server(tmp, extra=["--max-attempts", "2"]).start()
-            status, body = srv.post("/api/v1/jobs", small_simulation(count=300, max_s=60))
+            status, body = srv.post("/api/v1/jobs", long_simulation())
             self.assertEqual(status, 201)
             jid = body["id"]
             for attempt in range(2):

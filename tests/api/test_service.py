@@ -16,7 +16,7 @@ import sys
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from service_harness import Server, load, reference_result, small_calibration, small_simulation
+from service_harness import Server, load, long_simulation, reference_result, small_calibration, small_simulation
 
 TERMINAL = ("succeeded", "failed", "cancelled")
 
@@ -107,8 +107,9 @@ class ServiceTest(ServerCase):
     # --- a simulation, followed by its events -----------------------------------------------
     def test_simulation_progress_events_result_and_artifacts(self):
         # The DEM loop reports its clock once a second of wall time, so the pile must take a few
-        # seconds for the events to show the clock moving: 400 spheres take about 3.5 s here.
-        job_id = self.submit(small_simulation(count=400))
+        # seconds for the events to show the clock moving: the whole S-Al pile at a tenth of the
+        # stiffness takes about 7 s on the reference machine (400 spheres at G/100 took 1.3 s).
+        job_id = self.submit(small_simulation(count=845, stiffness_scale=0.1))
         events = self.server.events(job_id)
         self.assertEqual(events[-1][0], "end")
         final = events[-1][1]
@@ -135,8 +136,8 @@ class ServiceTest(ServerCase):
 
     # --- cancel and failure ------------------------------------------------------------------
     def test_cancel_running_within_seconds_and_queued_at_once(self):
-        long_id = self.submit(small_simulation(count=300, max_s=60))
-        queued_id = self.submit(small_simulation(count=300, max_s=60, seed=2))
+        long_id = self.submit(long_simulation())
+        queued_id = self.submit(long_simulation(seed=2))
         self.server.wait(long_id, lambda j: j["state"] == "running" and j["progress"]["sim_time_s"] > 0.05, timeout=60)
         status, body = self.server.post(f"/api/v1/jobs/{queued_id}/cancel")
         self.assertEqual(status, 202)
