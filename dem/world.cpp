@@ -550,16 +550,16 @@ bool World::walls_moved_past_skin() const {
 }
 
 void World::update_neighbours(bool moved) {
-  if (moved || walls_moved_past_skin()) rebuild_neighbours();
+  if (moved || walls_past_skin_) rebuild_neighbours();  // the walls checked by move_walls
 }
 
 void World::update_neighbours_team(bool moved, std::exception_ptr& error) {
-  // Every thread has checked its own bodies' sub-spheres (`moved`) and checks the walls before
-  // the barrier (the rebuild's first single resets their reference); after it all read the
-  // same slots, so all rebuild together or none does.
-  moved_by_thread_[static_cast<size_t>(omp_get_thread_num())] = moved || walls_moved_past_skin() ? 1 : 0;
+  // Every thread has checked its own bodies' sub-spheres (`moved`); the walls were checked by
+  // move_walls before the step's phases. After the barrier all read the same flags, so all
+  // rebuild together or none does.
+  moved_by_thread_[static_cast<size_t>(omp_get_thread_num())] = moved ? 1 : 0;
 #pragma omp barrier
-  bool any = false;
+  bool any = walls_past_skin_;
   for (char m : moved_by_thread_) any = any || m;
   if (!any) return;
   try {
@@ -995,33 +995,66 @@ void World::gather_forces(bool and_kick) {
   }
 }
 
-void World::step_team(std::exception_ptr& error) {
+void World::move_walls() {
+  for (Wall& w : walls_) w.displacement += dt_ * w.velocity;
+  for (int k = 0; k < n_walls(); ++k) wall_velocity_[k] = walls_[k].velocity;
+  walls_past_skin_ = walls_moved_past_skin();
+}
+
+void World::step_team(std::exception_ptr& error, bool walls_for_next) {
+  // Kick and drift, the skin check, pairs and walls, and each body's sum and second half kick
+  // are shared out; only a neighbour rebuild runs on one thread. After the walls' barrier
+  // nothing reads the clock or the walls until the next step's first barrier, so the master
+  // advances them there while the team sums its bodies (and a thread that is done may start
+  // the next step's kick and drift: its own bodies only).
   update_neighbours_team(kick_and_drift(true, false), error);
   if (error) return;  // set in the single construct, seen by every thread after its barrier
   pair_forces();
-  wall_forces();
+  wall_forces();  // ends with a barrier
+#pragma omp master
+  {
+    time_ += dt_;
+    ++steps_;
+    if (walls_for_next) move_walls();
+  }
   gather_forces(true);
 }
 
 void World::step() {
   DEMCAL_ASSERT(finalized_, "step before finalize");
-  for (Wall& w : walls_) w.displacement += dt_ * w.velocity;
-  for (int k = 0; k < n_walls(); ++k) wall_velocity_[k] = walls_[k].velocity;
+  move_walls();
   if (def_.threads > 1) {
-    // One team per step: kick and drift, the skin check, pairs and walls, and each body's sum
-    // and second half kick are shared out; only a neighbour rebuild runs on one thread.
     std::exception_ptr error;
 #pragma omp parallel num_threads(def_.threads)
-    step_team(error);
+    step_team(error, false);
     if (error) std::rethrow_exception(error);
-  } else {
-    update_neighbours(kick_and_drift(true, true));
-    pair_forces();
-    wall_forces();
-    walls_and_kick();
+    return;
   }
+  update_neighbours(kick_and_drift(true, true));
+  pair_forces();
+  wall_forces();
+  walls_and_kick();
   time_ += dt_;
   ++steps_;
+}
+
+std::int64_t World::run_steps(std::int64_t n, double until) {
+  DEMCAL_ASSERT(finalized_, "step before finalize");
+  std::int64_t count = 0;  // the steps the loop takes: the clock advanced as step() advances it
+  for (double t = time_; count < n && t < until; ++count) t += dt_;
+  if (def_.threads <= 1 || count <= 1) {
+    for (std::int64_t k = 0; k < count; ++k) step();
+    return count;
+  }
+  move_walls();
+  std::exception_ptr error;
+#pragma omp parallel num_threads(def_.threads)
+  for (std::int64_t k = 0; k < count; ++k) {
+    step_team(error, k + 1 < count);
+    if (error) break;  // every thread threw (rebuild_neighbours): all leave together
+  }
+  if (error) std::rethrow_exception(error);
+  return count;
 }
 
 void World::run(double duration) {

@@ -112,6 +112,10 @@ class World {
 
   void step();
   void run(double duration);
+  /// The loop `while (time() < until) step();` cut after `n` steps, the same steps and bits;
+  /// with several threads one team runs them all, its two barriers per step the only
+  /// synchronisation (step() opens a team per step). Returns the steps taken.
+  std::int64_t run_steps(std::int64_t n, double until);
 
   // --- read access (hot arrays, index = body or sub-sphere) ---
   int n_bodies() const { return static_cast<int>(x_.size()); }
@@ -180,7 +184,8 @@ class World {
 
   // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside step()'s team
   // each thread takes its share; called outside a team (finalize, one thread) they run whole.
-  void step_team(std::exception_ptr& error);  // the step's phases, run by every thread of the team
+  void step_team(std::exception_ptr& error, bool walls_for_next);  // the step's phases, run by every thread of the team
+  void move_walls();                          // a step's wall motion, before its phases (one thread)
   bool kick_and_drift(bool check_skin, bool gravity);  // shared, per body: half kick, drift, skin test and forces reset to gravity if asked (no barrier)
   bool subs_moved_past_skin(int s0, int s1) const;  // a sub-sphere in [s0, s1) moved > skin/2 since the build
   void update_neighbours(bool moved);         // rebuild if a sub-sphere (`moved`) or a wall moved past skin/2
@@ -284,6 +289,7 @@ class World {
   std::vector<int> lane_pairs_;          // with the lanes: each thread's touching pairs, in its share's slots
   std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
+  bool walls_past_skin_ = false;          // move_walls: a wall moved > skin/2 since the last build
   bool rebuild_failed_ = false;           // a shared part of the rebuild ran out of memory
   CellGrid grid_;
   std::vector<ContactHistory> wall_hist_;  // n_subs × n_walls

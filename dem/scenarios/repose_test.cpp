@@ -273,7 +273,9 @@ ReposeTestResult run_repose_test(const ReposeTestDef& def,
   record(max_speed());
   double next_progress = 1.0;
   while (world.time() < def.max_time_s) {
-    world.step();
+    // Up to the next fault check or sample, whichever comes first: the steps of one at a time.
+    const std::int64_t s = world.steps();
+    world.run_steps(std::min(kFaultCheckSteps - s % kFaultCheckSteps, sample_every - s % sample_every), def.max_time_s);
     if (world.steps() % kFaultCheckSteps == 0) check_state();
     if (world.steps() % sample_every != 0) continue;
     if (world.stop_requested()) throw Cancelled();

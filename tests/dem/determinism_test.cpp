@@ -3,6 +3,8 @@
 // their own slots and summed serially in contact order.
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "dem/body/particle_template.h"
 #include "dem/scenarios/repose_test.h"
 #include "dem/errors.h"
@@ -34,6 +36,41 @@ TEST(Determinism, ClumpPileHasTheSameHashAcrossThreadCounts) {
   const ReposeTestResult r1 = run_repose_test(clump_pile(1));
   EXPECT_EQ(run_repose_test(clump_pile(2)).state_hash, r1.state_hash);
   EXPECT_EQ(run_repose_test(clump_pile(3)).state_hash, r1.state_hash);
+}
+
+TEST(Determinism, RunStepsTakesTheStepsOfOneAtATime) {
+  // One team for many steps (World::run_steps) against step() one at a time: the same number
+  // of steps, clock and bits, with a wall moving (its motion advanced by the team between
+  // steps) and the stop time falling inside a chunk.
+  auto world = [](int threads) {
+    const double L = 0.06;
+    std::vector<WallDef> walls = verify::cube_planes(L);
+    walls[1].velocity = Vec3(-0.2, 0, 0);  // x+ pushes the spheres in
+    WorldDef d = verify::test_world({3.8e8, 0.4, 1180}, InteractionDef{}, walls, 0.2, Vec3(0, 0, -9.81));
+    d.threads = threads;
+    auto w = std::make_unique<World>(d);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        for (int k = 0; k < 5; ++k)
+          w->add_body(sphere_body(0, 0.0035, 1180, Vec3(0.006 + 0.0095 * i, 0.006 + 0.0095 * j + 0.0004 * k, 0.005 + 0.0085 * k)));
+    w->finalize();
+    return w;
+  };
+  auto one_at_a_time = world(2);
+  const double until = 3000.5 * one_at_a_time->dt();
+  while (one_at_a_time->time() < until) one_at_a_time->step();
+  for (const int threads : {1, 2, 3}) {
+    auto chunked = world(threads);
+    std::int64_t taken = 0;
+    while (chunked->time() < until) taken += chunked->run_steps(7, until);
+    EXPECT_EQ(taken, one_at_a_time->steps()) << threads;
+    EXPECT_EQ(chunked->steps(), one_at_a_time->steps()) << threads;
+    EXPECT_EQ(chunked->time(), one_at_a_time->time()) << threads;
+    EXPECT_EQ(chunked->rebuilds(), one_at_a_time->rebuilds()) << threads;
+    EXPECT_EQ(chunked->state_hash(), one_at_a_time->state_hash()) << threads;
+    EXPECT_EQ(chunked->run_steps(5, until), 0) << "no step at or past the stop time";
+  }
+  EXPECT_GT(one_at_a_time->rebuilds(), 1) << "the list should be rebuilt inside the run";
 }
 
 TEST(Determinism, SeedChangesThePacking) {
