@@ -27,6 +27,7 @@ class Server:
     def __init__(self, workdir, port=None, extra=()):
         self.workdir = workdir
         self.port = port or free_port()
+        self.port_chosen = port is None  # another free port may be taken if this one is gone
         self.db = os.path.join(workdir, "demcal.db")
         self.extra = list(extra)
         self.proc = None
@@ -37,23 +38,41 @@ class Server:
     def url(self):
         return f"http://127.0.0.1:{self.port}"
 
+    start_timeout = 20  # seconds
+
+    def command(self):
+        return [BIN, "serve", "--port", str(self.port), "--db", self.db, "--jobs-dir", os.path.join(self.workdir, "jobs"),
+                *self.extra]
+
     def start(self):
-        with open(self.log, "a") as logf:
-            self.proc = subprocess.Popen(
-                [BIN, "serve", "--port", str(self.port), "--db", self.db, "--jobs-dir", os.path.join(self.workdir, "jobs")]
-                + self.extra,
-                cwd=ROOT, stdout=logf, stderr=subprocess.STDOUT)
-        deadline = time.time() + 20
-        while time.time() < deadline:
-            try:
-                if self.request("GET", "/api/v1/health", headers=dict(self.start_headers))[0] == 200:
-                    return self
-            except OSError:
-                pass
-            if self.proc.poll() is not None:
-                raise RuntimeError("server exited: " + open(self.log).read())
-            time.sleep(0.05)
-        raise RuntimeError("server did not answer within 20 s")
+        # The answer on the port counts only once this server's own log says it holds the port:
+        # the free port was chosen before the server bound it, and a test beside this one may
+        # have bound it in between (its server would answer the health check). Then another
+        # free port is taken.
+        for _ in range(5):
+            offset = os.path.getsize(self.log) if os.path.exists(self.log) else 0
+            with open(self.log, "a") as logf:
+                self.proc = subprocess.Popen(self.command(), cwd=ROOT, stdout=logf, stderr=subprocess.STDOUT)
+            deadline = time.time() + self.start_timeout
+            while time.time() < deadline:
+                with open(self.log) as f:
+                    f.seek(offset)
+                    own = f.read()
+                if self.proc.poll() is not None:
+                    if "cannot listen on" in own and self.port_chosen:
+                        self.port = free_port()
+                        break
+                    raise RuntimeError("server exited: " + open(self.log).read())
+                try:
+                    if "demcal serving http://" in own and \
+                            self.request("GET", "/api/v1/health", headers=dict(self.start_headers))[0] == 200:
+                        return self
+                except OSError:
+                    pass
+                time.sleep(0.05)
+            else:
+                raise RuntimeError(f"the server did not answer within {self.start_timeout} s: " + open(self.log).read())
+        raise RuntimeError("no free port held after five tries")
 
     def kill9(self):
         self.proc.send_signal(signal.SIGKILL)

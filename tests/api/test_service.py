@@ -163,12 +163,14 @@ class ServiceTest(ServerCase):
 
 
 def tiny_study():
-    """The example study cut to one experiment at 4 % of the seeds and one switch: 8 small piles."""
+    """The example study cut to one experiment at a quarter of the seeds and one switch: 8 small piles
+    (this test about 8 s on the reference machine). The status events come at most four times a
+    second: at 4 % of the seeds the switch's four piles took under 0.25 s and were missed."""
     job = load("examples/study/paper-terms.json")
     job["data"] = load("examples/paper/paper-maize-2020.json")
     del job["cache"]  # the server's own evaluation cache
     job.update(experiments=["S-Al"], observables=["angle"], terms=[{"effect": "rolling_model:rvd"}])
-    job["dem"].update(count_scale=0.04, max_s=4, workers=1)
+    job["dem"].update(count_scale=0.25, max_s=4, workers=1)
     return job
 
 

@@ -66,22 +66,10 @@ class MpiServer(harness.Server):
         super().__init__(workdir, extra=["--executor", "mpi", "--workers", "2", "--quiet"])
         self.ranks = ranks
 
-    def start(self):
-        cmd = [*mpirun_prefix(self.ranks), harness.BIN, "serve", "--port", str(self.port), "--db", self.db,
-               "--jobs-dir", os.path.join(self.workdir, "jobs"), *self.extra]
-        with open(self.log, "a") as logf:
-            self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=logf, stderr=subprocess.STDOUT)
-        deadline = time.time() + 30
-        while time.time() < deadline:
-            try:
-                if self.request("GET", "/api/v1/health")[0] == 200:
-                    return self
-            except OSError:
-                pass
-            if self.proc.poll() is not None:
-                raise RuntimeError("mpirun exited: " + pathlib.Path(self.log).read_text())
-            time.sleep(0.1)
-        raise RuntimeError("the server under mpirun did not answer within 30 s: " + pathlib.Path(self.log).read_text())
+    start_timeout = 30  # seconds: mpirun starts the ranks first
+
+    def command(self):
+        return [*mpirun_prefix(self.ranks), *super().command()]
 
     def rank0_pid(self):
         return int(pathlib.Path(self.db + ".lock").read_text().split()[0])
