@@ -795,9 +795,11 @@ void World::pair_forces() {
     for (int p = p0; p < p1; ++p) {
       const auto [i, j] = ij[p];
       const double reach = r[i] + r[j];
-      const bool touches = (x[i] - x[j]).squaredNorm() < reach * reach;
-      if (touch[p] > touches) hist[p] = ContactHistory{};  // parted: one test, seldom true
-      touch[p] = touches;
+      const char touches = (x[i] - x[j]).squaredNorm() < reach * reach;
+      if (touch[p] != touches) {  // met or parted: seldom true. A flag is stored only when it
+        if (touches == 0) hist[p] = ContactHistory{};  // changes, so that a line of flags that
+        touch[p] = touches;                            // another thread reads stays shared
+      }
       listed[n] = p;
       n += touches;
     }
