@@ -182,8 +182,9 @@ class World {
     Vec3 torque_i, torque_j; // about the bodies' centres of mass (unit: N m)
   };
 
-  // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside step()'s team
-  // each thread takes its share; called outside a team (finalize, one thread) they run whole.
+  // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside the team of
+  // step() or run_steps() each thread takes its share; called outside a team (finalize, one
+  // thread) they run whole.
   void step_team(std::exception_ptr& error, bool walls_for_next);  // the step's phases, run by every thread of the team
   void move_walls();                          // a step's wall motion, before its phases (one thread)
   bool kick_and_drift(bool check_skin, bool gravity);  // shared, per body: half kick, drift, skin test and forces reset to gravity if asked (no barrier)
