@@ -796,9 +796,11 @@ void World::pair_forces() {
       const auto [i, j] = ij[p];
       const double reach = r[i] + r[j];
       const char touches = (x[i] - x[j]).squaredNorm() < reach * reach;
-      if (touch[p] != touches) {  // met or parted: seldom true. A flag is stored only when it
-        if (touches == 0) hist[p] = ContactHistory{};  // changes, so that a line of flags that
-        touch[p] = touches;                            // another thread reads stays shared
+      // Met or parted (seldom): the flag is stored only when it changes, so that a line of
+      // flags that another thread's sum reads stays shared; a parted pair's history is reset.
+      if (touch[p] != touches) {
+        if (touches == 0) hist[p] = ContactHistory{};
+        touch[p] = touches;
       }
       listed[n] = p;
       n += touches;
@@ -913,8 +915,9 @@ void World::wall_forces() {
     std::uint32_t touch = 0;
     const int b = sub_body_[s];
     const double r = sub_r_[s];
-    if (wall_near_[s] == 0 && wall_touch_[s] == 0) continue;
-    touching_walls(s, wall_touch_[s], [&](int k, const WallHit& hit, ContactHistory& h) {
+    const std::uint32_t touched = wall_touch_[s];
+    if (wall_near_[s] == 0 && touched == 0) continue;
+    touching_walls(s, touched, [&](int k, const WallHit& hit, ContactHistory& h) {
       ContactGeometry g;
       g.n = hit.normal;
       g.delta = r - hit.distance;
@@ -1022,16 +1025,24 @@ void World::step_team(std::exception_ptr& error, bool walls_for_next) {
   gather_forces(true);
 }
 
+void World::run_team(std::int64_t count) {
+  move_walls();
+  std::exception_ptr error;
+#pragma omp parallel num_threads(def_.threads)
+  for (std::int64_t k = 0; k < count; ++k) {
+    step_team(error, k + 1 < count);
+    if (error) break;  // every thread threw (rebuild_neighbours): all leave together
+  }
+  if (error) std::rethrow_exception(error);
+}
+
 void World::step() {
   DEMCAL_ASSERT(finalized_, "step before finalize");
-  move_walls();
   if (def_.threads > 1) {
-    std::exception_ptr error;
-#pragma omp parallel num_threads(def_.threads)
-    step_team(error, false);
-    if (error) std::rethrow_exception(error);
+    run_team(1);
     return;
   }
+  move_walls();
   update_neighbours(kick_and_drift(true, true));
   pair_forces();
   wall_forces();
@@ -1044,18 +1055,11 @@ std::int64_t World::run_steps(std::int64_t n, double until) {
   DEMCAL_ASSERT(finalized_, "step before finalize");
   std::int64_t count = 0;  // the steps the loop takes: the clock advanced as step() advances it
   for (double t = time_; count < n && t < until; ++count) t += dt_;
-  if (def_.threads <= 1 || count <= 1) {
+  if (def_.threads > 1) {
+    if (count > 0) run_team(count);
+  } else {
     for (std::int64_t k = 0; k < count; ++k) step();
-    return count;
   }
-  move_walls();
-  std::exception_ptr error;
-#pragma omp parallel num_threads(def_.threads)
-  for (std::int64_t k = 0; k < count; ++k) {
-    step_team(error, k + 1 < count);
-    if (error) break;  // every thread threw (rebuild_neighbours): all leave together
-  }
-  if (error) std::rethrow_exception(error);
   return count;
 }
 

@@ -185,6 +185,7 @@ class World {
   // The step's phases. Loops marked "shared" are OpenMP worksharing loops: inside the team of
   // step() or run_steps() each thread takes its share; called outside a team (finalize, one
   // thread) they run whole.
+  void run_team(std::int64_t count);          // threads > 1: `count` steps in one team
   void step_team(std::exception_ptr& error, bool walls_for_next);  // the step's phases, run by every thread of the team
   void move_walls();                          // a step's wall motion, before its phases (one thread)
   bool kick_and_drift(bool check_skin, bool gravity);  // shared, per body: half kick, drift, skin test and forces reset to gravity if asked (no barrier)

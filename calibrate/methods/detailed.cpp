@@ -157,6 +157,12 @@ std::string sequential_design(RunContext& ctx, CoefficientResult& r, const Exper
   }
 }
 
+/// The packings a multi-fidelity step runs at the reference fidelity (R): reference_replicates,
+/// or the job's replicates.
+int reference_packings(const CalibrationSettings& s) {
+  return s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates;
+}
+
 /// Multi-fidelity (settings.fidelity): r.sweep holds the cheap runs. Runs the reference
 /// fidelity at the sweep's two end values with packings 0 .. R − 1 (R = reference_replicates;
 /// the cheap runs there share those packings), measures the shift reference − cheap at each
@@ -171,7 +177,7 @@ void multi_fidelity(RunContext& ctx, CoefficientResult& r, const Experiment& e, 
                     const std::string& phase, std::string& note, double sim_std) {
   const CalibrationSettings& s = ctx.settings;
   FidelityRecord& f = r.fidelity;
-  const int R = s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates;
+  const int R = reference_packings(s);
   const auto [lo_it, hi_it] = std::minmax_element(r.sweep.begin(), r.sweep.end(),
                                                   [](const SweepPoint& a, const SweepPoint& b) { return a.mu < b.mu; });
   const SweepPoint low_ends[2] = {*lo_it, *hi_it};
@@ -277,7 +283,7 @@ int planned_requests(const CalibrationSettings& s, const std::string& pair) {
   const int sweep = static_cast<int>(sweep_for(s, pair, bounds_for(s, pair)).size());
   if (!s.fidelity.enabled()) return (sweep + 1) * s.replicates;
   // Cheap sweep, the two reference ends and the confirming run on the reference packings.
-  const int R = s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates;
+  const int R = reference_packings(s);
   return sweep * s.replicates + 3 * R;
 }
 
@@ -442,10 +448,9 @@ CoefficientResult calibrate_coefficient(RunContext& ctx, const std::string& pair
 
   if (s.solver == "surrogate" && !r.identifiable && !s.confirm_always) {
     // The value passed on is the middle of the allowed range, not a root: there is nothing for a
-    // run to confirm, and the runs it would take are left out of the plan.
-    // (planned_requests and multi_fidelity's fallback: R reference packings, or replicates.)
-    const int R = s.fidelity.reference_replicates > 0 ? s.fidelity.reference_replicates : s.replicates;
-    ctx.plan(-(r.fidelity.used && r.fidelity.constant ? R : s.replicates));
+    // run to confirm, and the runs planned for it (planned_requests, multi_fidelity's fallback)
+    // are taken off the plan.
+    ctx.plan(-(r.fidelity.used && r.fidelity.constant ? reference_packings(s) : s.replicates));
     add(note, "no confirming run: the data do not determine the coefficient, so its value is the middle of the "
               "allowed range, not a root (\"confirm\": \"always\" runs one anyway)");
   } else if (s.solver == "surrogate") {

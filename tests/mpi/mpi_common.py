@@ -4,6 +4,9 @@ import os
 
 MPIRUN = os.environ.get("MPIRUN", "mpirun")
 
+# A simulation result's wall-clock fields: they differ between any two runs.
+RESULT_TIMING = frozenset({"wall_s", "setup_s", "sub_sphere_steps_per_s"})
+
 
 def mpirun_prefix(n, *extra):
     """mpirun on loopback with n ranks (as root it must be allowed explicitly)."""

@@ -18,14 +18,14 @@ import subprocess
 import tempfile
 import unittest
 
-from mpi_common import mpirun_prefix, without
+from mpi_common import RESULT_TIMING, mpirun_prefix, without
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = os.environ.get("DEMCAL_BIN", str(ROOT / "build" / "demcal"))
 JOB = str(ROOT / "examples" / "calibrate" / "paper-unified-quick.json")
 TINY = ["--quiet", "--set", "dem.count_scale=0.04", "--set", "dem.max_s=4", "--set", "dem.workers=1",
         "--set", "replicates=2", "--set", "solver.sweep=[0.02,0.1,0.18]"]
-TIMING = {"wall_s", "setup_s", "sub_sphere_steps_per_s"}  # wall-clock: differ between any two runs
+TIMING = RESULT_TIMING
 
 
 def mpirun(n, *extra):

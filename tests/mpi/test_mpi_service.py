@@ -17,7 +17,6 @@ import os
 import pathlib
 import shutil
 import signal
-import subprocess
 import sys
 import tempfile
 import threading
@@ -27,9 +26,9 @@ import unittest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "api"))
 import service_harness as harness  # noqa: E402
-from mpi_common import mpirun_prefix, without  # noqa: E402
+from mpi_common import RESULT_TIMING, mpirun_prefix, without  # noqa: E402
 
-TIMING = {"wall_s", "setup_s", "sub_sphere_steps_per_s", "started_at", "finished_at", "created_at"}
+TIMING = RESULT_TIMING | {"started_at", "finished_at", "created_at"}
 TERMINAL = ("succeeded", "failed", "cancelled")
 
 
