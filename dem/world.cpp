@@ -124,6 +124,11 @@ int fill_last_group(T* list, int n) {
 /// sub-sphere's walls more).
 constexpr int kWallChunk = 256;
 
+/// Sub-spheres from which the pair lanes prefetch (lanes::Arrays::prefetch): below it a pile's
+/// list and bodies stay in the caches and the prefetches only cost (bench/scaling.sh on the 2-core
+/// EPYC host: 1–2 % slower at 10⁴–3·10⁴ sub-spheres, 2 % faster at 6·10⁴, 6–10 % at 10⁵–2·10⁵).
+constexpr int kPrefetchFrom = 50000;
+
 /// The rolling lever arm to the centre of mass: |arm|, or for a sphere (arm −(r − δ/2) n̂)
 /// r − δ/2 without the square root.
 double lever_to_centre(bool sphere, double r, double delta, const Vec3& arm) {
@@ -681,6 +686,7 @@ lanes::Arrays World::lane_arrays() const {
   a.n_species = static_cast<int>(def_.species.size());
   a.lever = static_cast<int>(def_.lever_arm);
   a.spheres = all_spheres_;
+  a.prefetch = n_subs() >= kPrefetchFrom;
   a.dt = dt_;
   a.m = m_.data();
   a.wall_velocity = in(wall_velocity_);

@@ -62,6 +62,8 @@ struct Arrays {
   /// Every body is one sphere at its centre of mass: sub-sphere slot = body slot, and the
   /// sub-sphere's position is the body's to the bit.
   bool spheres = false;
+  /// Software prefetch ahead of the pair lanes (World sets it for piles larger than the caches).
+  bool prefetch = false;
   double dt = 0;
 };
 

@@ -306,7 +306,31 @@ template <int kLever>
 
 template <int kLever, bool kSpheres>
 void all_pairs(const Arrays& a, const int* pairs, int n) {
-  for (int k = 0; k < n; k += 4) four_pairs<kLever, kSpheres>(a, pairs + k, n - k < 4 ? n - k : 4);
+  // With `prefetch`, the lines of the pairs kAhead places on that the lanes will read and write
+  // and that no stream the hardware follows brings in: the history and constants at the
+  // touching pairs' sparse slots, the second sphere's position, velocities and sums. In a large
+  // pile they are scattered over more memory than the caches hold (the first sphere's lines come
+  // in order and the hardware's own prefetch has them).
+  constexpr int kAhead = 8;
+  for (int k = 0; k < n; k += 4) {
+    if (a.prefetch && k + kAhead + 4 <= n) {
+      for (int l = 0; l < 4; ++l) {
+        const int p = pairs[k + kAhead + l];
+        const int j = a.pair_ij[2 * p + 1];
+        const int bj = kSpheres ? j : a.sub_body[j];
+        __builtin_prefetch(a.hist + static_cast<long>(p) * 6, 1);
+        __builtin_prefetch(a.pair_star + 2 * p);
+        __builtin_prefetch(a.sub_x + 3 * j);
+        __builtin_prefetch(a.v + 3 * bj);
+        __builtin_prefetch(a.w + 3 * bj);
+        if (a.f) {
+          __builtin_prefetch(a.f + 3 * bj, 1);
+          __builtin_prefetch(a.tau + 3 * bj, 1);
+        }
+      }
+    }
+    four_pairs<kLever, kSpheres>(a, pairs + k, n - k < 4 ? n - k : 4);
+  }
 }
 
 template <int kLever>

@@ -168,8 +168,9 @@ TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
     f0[k] = rng.uniform(-1e-2, 1e-2);
     tau0[k] = rng.uniform(-1e-5, 1e-5);
   }
-  for (int variant = 0; variant < 4; ++variant) {
-    const bool spheres = variant & 1, add = variant & 2;
+  // And the pairs' prefetch (Arrays::prefetch, for large piles) in the best build: the same bits.
+  for (int variant = 0; variant < 8; ++variant) {
+    const bool spheres = variant & 1, add = variant & 2, prefetch = variant & 4;
     arrays.spheres = spheres;
     arrays.single_sphere = spheres ? all_single.data() : single.data();
     arrays.x = spheres ? sub_x.data() : x.data();
@@ -181,7 +182,9 @@ TEST(Lanes, Avx2BuildGivesTheBaselineBits) {
       arrays.tau = add ? tau_a.data() : nullptr;
       arrays.hist = hist_a.data();
       arrays.result = res_a.data();
+      arrays.prefetch = prefetch;
       best.pairs(arrays, pairs.data(), n);
+      arrays.prefetch = false;
       arrays.f = add ? f_b.data() : nullptr;
       arrays.tau = add ? tau_b.data() : nullptr;
       arrays.hist = hist_b.data();
