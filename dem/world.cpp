@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <new>
 #include <sstream>
 
@@ -1070,8 +1071,7 @@ std::int64_t World::run_steps(std::int64_t n, double until) {
 }
 
 void World::run(double duration) {
-  const auto n = static_cast<std::int64_t>(std::llround(duration / dt_));
-  for (std::int64_t k = 0; k < n; ++k) step();
+  run_steps(std::llround(duration / dt_), std::numeric_limits<double>::infinity());
 }
 
 int World::bodies_touching_wall(int k) const {

@@ -111,7 +111,7 @@ class World {
   void finalize();
 
   void step();
-  void run(double duration);
+  void run(double duration);  ///< round(duration / dt) steps, through run_steps
   /// The loop `while (time() < until) step();` cut after `n` steps, the same steps and bits;
   /// with several threads one team runs them all, its two barriers per step the only
   /// synchronisation (step() opens a team per step). Returns the steps taken.

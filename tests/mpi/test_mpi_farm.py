@@ -25,7 +25,6 @@ BIN = os.environ.get("DEMCAL_BIN", str(ROOT / "build" / "demcal"))
 JOB = str(ROOT / "examples" / "calibrate" / "paper-unified-quick.json")
 TINY = ["--quiet", "--set", "dem.count_scale=0.04", "--set", "dem.max_s=4", "--set", "dem.workers=1",
         "--set", "replicates=2", "--set", "solver.sweep=[0.02,0.1,0.18]"]
-TIMING = RESULT_TIMING
 
 
 def mpirun(n, *extra):
@@ -39,7 +38,7 @@ def calibrate(out, cache, prefix=(), args=(), env=None, timeout=300):
 
 
 def without_timing(doc):
-    return without(doc, TIMING)
+    return without(doc, RESULT_TIMING)
 
 
 def runs_of(out):
