@@ -220,10 +220,14 @@ void World::finalize() {
     }
   }
   pair_needs_I_roll_.resize(pair_constants_.size());
+  bool pair_spring = false;
   for (size_t k = 0; k < pair_constants_.size(); ++k) {
     const int row = pair_constants_[k][Kind::kRolling].model;
     pair_needs_I_roll_[k] = row >= 0 && rows(Kind::kRolling)[row]->uses_rolling_inertia;
+    pair_spring = pair_spring || (row >= 0 && rows(Kind::kRolling)[row]->keeps_spring_torque);
   }
+  pair_hist_.keep_spring_torque(pair_spring);
+  hist_scratch_.keep_spring_torque(pair_spring);
   // The species pairs (and walls) the four-lane law serves.
   lane_law_.assign(pair_constants_.size(), lanes::LawConstants{});
   lane_ok_.assign(pair_constants_.size(), 0);
@@ -267,7 +271,13 @@ void World::finalize() {
   sub_x_built_.resize(n);
   f_.assign(n_bodies(), Vec3::Zero());
   tau_.assign(n_bodies(), Vec3::Zero());
-  wall_hist_.assign(static_cast<size_t>(n) * nw, ContactHistory{});
+  bool wall_spring = false;
+  for (const ContactConstants& c : wall_constants_) {
+    const int row = c[Kind::kRolling].model;
+    wall_spring = wall_spring || (row >= 0 && rows(Kind::kRolling)[row]->keeps_spring_torque);
+  }
+  wall_hist_.keep_spring_torque(wall_spring);
+  wall_hist_.assign(static_cast<size_t>(n) * nw);
   wall_force_.assign(n, Vec3::Zero());
   wall_torque_.assign(n, Vec3::Zero());
   wall_touch_.assign(n, 0);
@@ -279,7 +289,8 @@ void World::finalize() {
   const size_t capacity = static_cast<size_t>(n) * 8;
   for (auto* v : {&pair_ij_, &candidates_}) v->reserve(capacity);
   for (auto* v : {&pair_touch_, &touch_scratch_}) v->reserve(capacity);
-  for (auto* v : {&pair_hist_, &hist_scratch_}) v->reserve(capacity);
+  pair_hist_.reserve(capacity);
+  hist_scratch_.reserve(capacity);
   pair_star_.reserve(capacity);
   // Result slots: for the gather of several threads, or for one thread's list when some pairs run
   // one at a time beside the lanes (with every pair in the lanes they add as they go).
@@ -508,11 +519,8 @@ void World::sort_storage() {
   for (std::vector<Vec3>* v : {&sub_offset_, &sub_x_, &wall_force_, &wall_torque_}) permute(*v, t.sub_order, t.vec3);
   permute(sub_r_, t.sub_order, t.real);
   for (std::vector<std::uint32_t>* v : {&wall_touch_, &wall_near_}) permute(*v, t.sub_order, t.mask);
-  t.hist.resize(wall_hist_.size());
-  for (int s = 0; s < n; ++s) {
-    std::copy_n(wall_hist_.begin() + static_cast<std::ptrdiff_t>(t.sub_order[s]) * nw, nw,
-                t.hist.begin() + static_cast<std::ptrdiff_t>(s) * nw);
-  }
+  t.hist.shape_like(wall_hist_);
+  for (int s = 0; s < n; ++s) t.hist.copy(wall_hist_, static_cast<size_t>(t.sub_order[s]) * nw, static_cast<size_t>(s) * nw, nw);
   wall_hist_.swap(t.hist);
   t.integer.resize(nb);  // sub-sphere counts in the new order
   for (int k = 0; k < nb; ++k) t.integer[k] = sub_begin_[t.body_order[k] + 1] - sub_begin_[t.body_order[k]];
@@ -535,8 +543,7 @@ void World::sort_storage() {
     j = t.sub_new[j];
     if (i > j) {
       std::swap(i, j);
-      pair_hist_[p].delta_t = -pair_hist_[p].delta_t;
-      pair_hist_[p].m_roll = -pair_hist_[p].m_roll;
+      pair_hist_.flip(p);
     }
   }
   t.integer.resize(np);
@@ -544,7 +551,7 @@ void World::sort_storage() {
   std::sort(t.integer.begin(), t.integer.end(), [&](int a, int b) { return pair_ij_[a] < pair_ij_[b]; });
   permute(pair_ij_, t.integer, t.ij);
   permute(pair_touch_, t.integer, t.flag);
-  permute(pair_hist_, t.integer, t.hist);
+  pair_hist_.permute(t.integer, t.hist);
 }
 
 bool World::walls_moved_past_skin() const {
@@ -616,7 +623,7 @@ void World::rebuild_neighbours() {
         while (k < pair_ij_.size() && pair_ij_[k] < ij) ++k;
         const bool kept = k < pair_ij_.size() && pair_ij_[k] == ij;
         touch_scratch_.push_back(kept ? pair_touch_[k] : 0);
-        hist_scratch_.push_back(kept ? pair_hist_[k] : ContactHistory{});
+        hist_scratch_.push_back(pair_hist_, kept ? static_cast<std::ptrdiff_t>(k) : -1);
       }
       pair_ij_.swap(candidates_);
       pair_touch_.swap(touch_scratch_);
@@ -662,8 +669,7 @@ void World::index_body_pairs() {
 }
 
 lanes::Arrays World::lane_arrays() const {
-  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(ContactHistory) == 6 * sizeof(double) &&
-                    sizeof(PairResult) == 9 * sizeof(double) && sizeof(PairStar) == 2 * sizeof(double) &&
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) &&                     sizeof(PairResult) == 9 * sizeof(double) && sizeof(PairStar) == 2 * sizeof(double) &&
                     sizeof(std::pair<int, int>) == 2 * sizeof(int),
                 "the lanes read these as plain arrays (lanes.h)");
   // The kernels write the histories and results through these: the world's own arrays.
@@ -681,7 +687,7 @@ lanes::Arrays World::lane_arrays() const {
   a.species = species_.data();
   a.pair_ij = reinterpret_cast<const int*>(pair_ij_.data());
   a.pair_star = in(pair_star_);
-  a.hist = out(pair_hist_);
+  a.hist = const_cast<HistoryStore&>(pair_hist_).delta_t_data();
   a.result = out(pair_result_);
   a.law = lane_law_.data();
   a.n_species = static_cast<int>(def_.species.size());
@@ -692,7 +698,7 @@ lanes::Arrays World::lane_arrays() const {
   a.m = m_.data();
   a.wall_velocity = in(wall_velocity_);
   a.wall_law = wall_lane_law_.data();
-  a.wall_hist = out(wall_hist_);
+  a.wall_hist = const_cast<HistoryStore&>(wall_hist_).delta_t_data();
   a.n_walls = n_walls();
   return a;
 }
@@ -715,7 +721,7 @@ void World::pair_forces() {
     const double reach = sub_r_[i] + sub_r_[j];
     if ((sub_x_[i] - sub_x_[j]).squaredNorm() < reach * reach) return true;
     if (pair_touch_[p]) {
-      pair_hist_[p] = ContactHistory{};
+      pair_hist_.reset(p);
       pair_touch_[p] = 0;
     }
     return false;
@@ -761,7 +767,9 @@ void World::pair_forces() {
       g.I_roll = a * b / (a + b);
     }
     const ContactConstants& cc = pair_constants_[ci];
-    const ContactResult r = compute_contact(cc, g, pair_hist_[p], dt);
+    ContactHistory h = pair_hist_.get(p);
+    const ContactResult r = compute_contact(cc, g, h, dt);
+    pair_hist_.set(p, h);
     const Vec3 torque_i = arm_i.cross(r.force) + r.torque_roll_i;
     const Vec3 torque_j = arm_j.cross(-r.force) + r.torque_roll_j;
     pair_touch_[p] = 1;
@@ -798,7 +806,6 @@ void World::pair_forces() {
     const double* r = sub_r_.data();
     const Vec3* x = sub_x_.data();
     char* touch = pair_touch_.data();
-    ContactHistory* hist = pair_hist_.data();
     for (int p = p0; p < p1; ++p) {
       const auto [i, j] = ij[p];
       const double reach = r[i] + r[j];
@@ -806,7 +813,7 @@ void World::pair_forces() {
       // Met or parted (seldom): the flag is stored only when it changes, so that a line of
       // flags that another thread's sum reads stays shared; a parted pair's history is reset.
       if (touch[p] != touches) {
-        if (touches == 0) hist[p] = ContactHistory{};
+        if (touches == 0) pair_hist_.reset(p);
         touch[p] = touches;
       }
       listed[n] = p;
@@ -848,14 +855,14 @@ template <class OnTouch>
   const double r = sub_r_[s];
   const std::uint32_t near = wall_near_[s];
   for (int k = 0; k < nw; ++k) {
-    ContactHistory& h = wall_hist_[static_cast<size_t>(s) * nw + k];
+    const size_t h = static_cast<size_t>(s) * nw + k;  // the history's slot
     if (!(near & (1u << k))) {
-      if (touched & (1u << k)) h = ContactHistory{};
+      if (touched & (1u << k)) wall_hist_.reset(h);
       continue;
     }
     const WallHit hit = walls_[k].query(sub_x_[s]);
     if (hit.distance >= r || hit.distance <= -r) {
-      if (touched & (1u << k)) h = ContactHistory{};
+      if (touched & (1u << k)) wall_hist_.reset(h);
       continue;
     }
     on_touch(k, hit, h);
@@ -898,7 +905,7 @@ void World::wall_forces_lanes() {
     const std::uint32_t touched = wall_touch_[s];
     if (near == 0 && touched == 0) continue;
     wall_touch_[s] = 0;  // until its contacts are summed
-    touching_walls(s, touched, [&](int k, const WallHit& hit, ContactHistory&) {
+    touching_walls(s, touched, [&](int k, const WallHit& hit, size_t) {
       listed[m++] = {s, k, {hit.normal.x(), hit.normal.y(), hit.normal.z(), hit.distance}};
     });
     if (m >= kWallChunk) flush();
@@ -924,7 +931,7 @@ void World::wall_forces() {
     const double r = sub_r_[s];
     const std::uint32_t touched = wall_touch_[s];
     if (wall_near_[s] == 0 && touched == 0) continue;
-    touching_walls(s, touched, [&](int k, const WallHit& hit, ContactHistory& h) {
+    touching_walls(s, touched, [&](int k, const WallHit& hit, size_t slot) {
       ContactGeometry g;
       g.n = hit.normal;
       g.delta = r - hit.distance;
@@ -943,7 +950,9 @@ void World::wall_forces() {
       g.inv_I_j = 0.0;
       g.I_roll = I_mean_[b] + m_[b] * g.lever_i * g.lever_i;
       const ContactConstants& cc = wall_constants_[species_[b] * nw + k];
+      ContactHistory h = wall_hist_.get(slot);
       const ContactResult res = compute_contact(cc, g, h, dt);
+      wall_hist_.set(slot, h);
       F_sum += res.force;
       T_sum += arm.cross(res.force) + res.torque_roll_i;
       touch |= 1u << k;

@@ -282,7 +282,7 @@ class World {
   // bytes) and the results (72) are touched only while the pair touches.
   std::vector<std::pair<int, int>> pair_ij_, candidates_;
   std::vector<char> pair_touch_, touch_scratch_;
-  std::vector<ContactHistory> pair_hist_, hist_scratch_;
+  HistoryStore pair_hist_, hist_scratch_;
   struct PairStar {                      // constants of a listed pair, set at each build
     double R_star, m_star;               // r_i r_j / (r_i + r_j), m_i m_j / (m_i + m_j) (unit: m, kg)
   };
@@ -294,7 +294,7 @@ class World {
   bool walls_past_skin_ = false;          // move_walls: a wall moved > skin/2 since the last build
   bool rebuild_failed_ = false;           // a shared part of the rebuild ran out of memory
   CellGrid grid_;
-  std::vector<ContactHistory> wall_hist_;  // n_subs × n_walls
+  HistoryStore wall_hist_;  // n_subs × n_walls
   std::vector<Vec3> wall_force_, wall_torque_;  // per sub-sphere, summed over walls
   std::vector<std::uint32_t> wall_touch_;       // per sub-sphere, bit k = touches wall k
   std::vector<std::uint32_t> wall_near_;        // per sub-sphere, bit k = within reach + skin at the last build
@@ -317,7 +317,7 @@ class World {
     std::vector<int> integer;
     std::vector<char> flag;
     std::vector<std::uint32_t> mask;
-    std::vector<ContactHistory> hist;
+    HistoryStore hist;
   } sort_;
 
   double time_ = 0, dt_ = 0, rayleigh_time_ = 0, skin_ = 0;

@@ -31,9 +31,9 @@ struct LawConstants {
 };
 
 /// The world's arrays the kernel reads and writes, as plain doubles and ints: a Vec3 is three
-/// doubles, a pair (i, j) two ints, a ContactHistory six doubles (δ_t, then the unused EPSD
-/// torque), a pair result nine (force on i, torque on i, torque on j), the pair constants two
-/// (R*, m*). Indices are storage slots.
+/// doubles, a pair (i, j) two ints, a history its tangential elongation δ_t, three doubles
+/// (HistoryStore's; the rows the lanes serve keep no spring torque), a pair result nine (force
+/// on i, torque on i, torque on j), the pair constants two (R*, m*). Indices are storage slots.
 struct Arrays {
   const double* sub_x = nullptr;
   const double* sub_r = nullptr;
@@ -56,7 +56,7 @@ struct Arrays {
   const double* m = nullptr;              ///< body masses
   const double* wall_velocity = nullptr;  ///< three per wall
   const LawConstants* wall_law = nullptr; ///< n_species × n_walls entries
-  double* wall_hist = nullptr;            ///< six per sub-sphere and wall, as ContactHistory
+  double* wall_hist = nullptr;            ///< δ_t, three per sub-sphere and wall
   int n_walls = 0;
   int lever = 0;  ///< LeverArm as int: 0 centre of mass, 1 sub-sphere radius, 2 effective radius
   /// Every body is one sphere at its centre of mass: sub-sphere slot = body slot, and the

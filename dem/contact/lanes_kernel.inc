@@ -242,12 +242,12 @@ template <int kLever, bool kSpheres>
   }
   g.inv_I_i = gather(A.inv_I_min, BI, 1, 0);
   g.inv_I_j = gather(A.inv_I_min, BJ, 1, 0);
-  V3 dt_spring = gather3(A.hist, P, 6);
+  V3 dt_spring = gather3(A.hist, P);
   const LawOutput r = law(constants(L), g, dt_spring, splat(A.dt));
   // The torques about the centres (World::pair_forces).
   const V3 torque_i = cross(arm_i, r.force) + r.roll_i;
   const V3 torque_j = cross(arm_j, -r.force) + r.roll_j;
-  scatter3(A.hist, P, 6, 0, dt_spring);
+  scatter3(A.hist, P, 3, 0, dt_spring);
   if (A.f) {  // World::add_pair_result, lane after lane
     D4 F[4], Ti[4], Tj[4];
     by_lane(r.force, F);
@@ -296,9 +296,9 @@ template <int kLever>
   g.lever_j = zero;
   g.inv_I_i = gather(A.inv_I_min, B, 1, 0);
   g.inv_I_j = zero;
-  V3 dt_spring = gather3(A.wall_hist, H, 6);
+  V3 dt_spring = gather3(A.wall_hist, H);
   const LawOutput res = law(constants(L), g, dt_spring, splat(A.dt));
-  scatter3(A.wall_hist, H, 6, 0, dt_spring);
+  scatter3(A.wall_hist, H, 3, 0, dt_spring);
   const int lane[4] = {0, 1, 2, 3};
   scatter3(out, lane, 6, 0, res.force);
   scatter3(out, lane, 6, 3, cross(arm, res.force) + res.roll_i);
@@ -318,7 +318,7 @@ void all_pairs(const Arrays& a, const int* pairs, int n) {
         const int p = pairs[k + kAhead + l];
         const int j = a.pair_ij[2 * p + 1];
         const int bj = kSpheres ? j : a.sub_body[j];
-        __builtin_prefetch(a.hist + static_cast<long>(p) * 6, 1);
+        __builtin_prefetch(a.hist + static_cast<long>(p) * 3, 1);
         __builtin_prefetch(a.pair_star + 2 * p);
         __builtin_prefetch(a.sub_x + 3 * j);
         __builtin_prefetch(a.v + 3 * bj);

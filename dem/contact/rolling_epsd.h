@@ -45,7 +45,7 @@ struct RollingEpsd {
       {{kRollingFriction,
         {"eta_r", "epsd_damping", "", 0.0, 10.0, 0.3, "rolling dashpot, fraction of critical damping"}}},
       "M_k <- M_k - k_r w_roll dt, |M_k| <= mu_r R_r F_n, k_r = 2.25 S_n mu_r^2 R_r^2, plus dashpot",
-      "rolling", true, true};
+      "rolling", true, true, true};
   static constexpr bool kAlwaysOn = false;
   static bool active(const ParamValues& p) { return p("mu_r") > 0.0; }
   static void build(const ParamValues& p, const MaterialDef&, const MaterialDef&, KindConstants& c) {

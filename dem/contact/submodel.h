@@ -68,6 +68,9 @@ struct SubModelInfo {
   bool holds_still = false;
   /// Its kernel reads ContactGeometry::I_roll (the world computes it only for such rows).
   bool uses_rolling_inertia = false;
+  /// Its kernel keeps a spring torque in ContactHistory::m_roll (the world stores one only for
+  /// such rows: HistoryStore).
+  bool keeps_spring_torque = false;
 };
 
 /// Parameter values of one kind, by the kind's parameter slots (table.h: kind_params).
