@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "dem/contact/geometry.h"
 #include "dem/verify/single_body.h"
 #include "dem/world.h"
 
@@ -42,6 +43,41 @@ World sliding_scene(int sort_interval) {
   w.add_body(sphere_body(0, kR, 1000, corner));                      // C, id 2
   w.finalize();
   return w;
+}
+
+// The histories' storage: what goes in comes out, moved with its slot; the spring torque only
+// where it is kept (else it reads as zero), and both quantities change sign with the side.
+TEST(SpatialOrder, HistoryStoreMovesAndTurnsEachSlotWhole) {
+  const ContactHistory a{Vec3(1, 2, 3), Vec3(4, 5, 6)}, b{Vec3(-7, 8, 9), Vec3(10, -11, 12)};
+  for (const bool spring : {false, true}) {
+    HistoryStore h, scratch;
+    h.keep_spring_torque(spring);
+    h.assign(3);
+    h.set(0, a);
+    h.set(2, b);
+    const Vec3 m_a = spring ? a.m_roll : Vec3::Zero(), m_b = spring ? b.m_roll : Vec3::Zero();
+    EXPECT_EQ(h.get(0).delta_t, a.delta_t);
+    EXPECT_EQ(h.get(0).m_roll, m_a);
+    EXPECT_EQ(h.get(1).delta_t, Vec3::Zero());
+    h.permute({2, 0, 1}, scratch);  // slot k = old slot order[k]
+    EXPECT_EQ(scratch.keeps_spring_torque(), spring);
+    EXPECT_EQ(h.get(0).delta_t, b.delta_t);
+    EXPECT_EQ(h.get(0).m_roll, m_b);
+    EXPECT_EQ(h.get(1).delta_t, a.delta_t);
+    h.flip(1);
+    EXPECT_EQ(h.get(1).delta_t, -a.delta_t);
+    EXPECT_EQ(h.get(1).m_roll, -m_a);
+    HistoryStore merged;
+    merged.keep_spring_torque(spring);
+    merged.push_back(h, 1);
+    merged.push_back(h, -1);  // a new pair
+    ASSERT_EQ(merged.size(), 2u);
+    EXPECT_EQ(merged.get(0).delta_t, -a.delta_t);
+    EXPECT_EQ(merged.get(1).delta_t, Vec3::Zero());
+    merged.reset(0);
+    EXPECT_EQ(merged.get(0).delta_t, Vec3::Zero());
+    EXPECT_EQ(merged.get(0).m_roll, Vec3::Zero());
+  }
 }
 
 TEST(SpatialOrder, AContactWhoseEndsSwapKeepsItsHistory) {
