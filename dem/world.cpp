@@ -295,6 +295,7 @@ void World::finalize() {
   // Result slots: for the gather of several threads, or for one thread's list when some pairs run
   // one at a time beside the lanes (with every pair in the lanes they add as they go).
   results_in_slots_ = def_.threads > 1 || (pair_lanes_ && !lanes_all_);
+  team_adds_ = def_.threads > 1 && pair_lanes_ && lanes_all_;
   if (results_in_slots_) pair_result_.reserve(capacity);
   if (pair_lanes_) lane_pairs_.reserve(capacity + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
@@ -345,7 +346,6 @@ bool World::kick_and_drift_spheres(bool check_skin, bool gravity) {
   // kick_and_drift's operations for a world of spheres (body slot = sub-sphere slot), in their
   // order, on the plain arrays in locals.
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "flat() reads a Vec3 as three doubles");
-  const int nb = n_bodies();
   const double h = 0.5 * dt_, dt = dt_, limit2 = 0.25 * skin_ * skin_;
   const double g[3] = {def_.gravity.x(), def_.gravity.y(), def_.gravity.z()};
   double *x = flat(x_), *v = flat(v_), *w = flat(w_), *L = flat(L_), *f = flat(f_), *tau = flat(tau_);
@@ -353,8 +353,8 @@ bool World::kick_and_drift_spheres(bool check_skin, bool gravity) {
   const double *built = flat(sub_x_built_), *inv_I = flat(inv_I_);
   const double *m = m_.data(), *inv_m = inv_m_.data();
   bool moved = false;
-#pragma omp for schedule(static) nowait
-  for (int b = 0; b < nb; ++b) {
+  const TeamShare share = team_share();
+  for (int b = share.b0; b < share.b1; ++b) {
     const double a = h * inv_m[b];  // World::kick
     const double inv_I_b = inv_I[3 * b];
     double d2[3];
@@ -407,10 +407,10 @@ bool World::kick_and_drift(bool check_skin, bool gravity) {
   // positions); walls move in step() before this. With `check_skin`, whether a sub-sphere of
   // this thread's bodies moved more than skin/2 since the last build. With `gravity`, the body's
   // force and torque start again from gravity once the kick has used them (add_gravity's values;
-  // a team's gather_forces sets them whole instead). No barrier at the end.
+  // a team's gather_forces sets them whole instead unless its lanes add onto them). No barrier
+  // at the end.
   // Clumps are turned kLanes at a time (rotate_bodies): a clump waits, kicked and moved, until
   // the next ones join it or this thread's share of bodies ends.
-  const int nb = n_bodies();
   bool moved = false;
   int waiting[kLanes];
   int n_waiting = 0;
@@ -427,8 +427,8 @@ bool World::kick_and_drift(bool check_skin, bool gravity) {
     }
     n_waiting = 0;
   };
-#pragma omp for schedule(static) nowait
-  for (int b = 0; b < nb; ++b) {
+  const TeamShare share = team_share();
+  for (int b = share.b0; b < share.b1; ++b) {
     kick(b);
     if (gravity) {
       f_[b] = m_[b] * def_.gravity;
@@ -652,20 +652,84 @@ void World::rebuild_neighbours() {
 }
 
 void World::index_body_pairs() {
-  // Each body's pairs in pair order, tagged with its side: p * 2 (i) or p * 2 + 1 (j).
+  // Each body's pairs in pair order, tagged with its side: p * 2 (i) or p * 2 + 1 (j) — all of
+  // them, or with team_adds_ only those it sums from the result slots. There a side of a pair
+  // goes onto its body straight from the lanes when the pair lies in the first share of the
+  // list (pair_forces' cut among the team) that has a pair of that body: the body's first
+  // additions are then all that share's, in list order, made by one thread; the later shares'
+  // go to the slots, which the body's own thread adds after the pairs' barrier in pair order —
+  // the one thread's order of additions again. Only bodies at a cut between shares have any.
   const int nb = n_bodies(), np = static_cast<int>(pair_ij_.size());
+  const int nt = std::max(def_.threads, 1);
+  // The team's cut (team_share): every phase gives a thread the same bodies, and the list's
+  // pairs of those bodies as i (the list is in i order), so that the pairs a thread computes
+  // are mostly its own bodies' and the lines it reads and writes stay in its core's caches.
+  // The cut balances pairs plus bodies (a body's kick, drift and walls).
+  std::vector<int>& own = body_pair_fill_;  // scratch: own[b] = the first pair of body b as i
+  own.assign(static_cast<size_t>(nb) + 1, 0);
+  for (const auto& ij : pair_ij_) ++own[sub_body_[ij.first] + 1];
+  for (int b = 0; b < nb; ++b) own[b + 1] += own[b];
+  team_body_cut_.assign(static_cast<size_t>(nt) + 1, nb);
+  team_pair_cut_.assign(static_cast<size_t>(nt) + 1, np);
+  team_body_cut_[0] = team_pair_cut_[0] = 0;
+  for (int k = 1; k < nt; ++k) {
+    const std::int64_t target = (static_cast<std::int64_t>(np) + nb) * k / nt;
+    int b = team_body_cut_[k - 1];
+    while (b < nb && own[b] + b < target) ++b;
+    team_body_cut_[k] = b;
+    team_pair_cut_[k] = own[b];
+  }
+  auto share_of = [&](int p) {  // the share of pair p
+    return static_cast<int>(std::upper_bound(team_pair_cut_.begin() + 1, team_pair_cut_.end() - 1, p) -
+                            (team_pair_cut_.begin() + 1));
+  };
+  auto summed = [&](int p, int side) { return !team_adds_ || (pair_slot_side_[p] >> side & 1); };
+  if (team_adds_) {
+    body_share_.assign(static_cast<size_t>(nb), nt);
+    for (int p = 0; p < np; ++p) {
+      const int t = share_of(p);
+      for (int b : {sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second]}) body_share_[b] = std::min(body_share_[b], t);
+    }
+    pair_slot_side_.resize(static_cast<size_t>(np));
+    for (int p = 0; p < np; ++p) {
+      const int t = share_of(p);
+      pair_slot_side_[p] = static_cast<char>((body_share_[sub_body_[pair_ij_[p].first]] < t ? 1 : 0) |
+                                             (body_share_[sub_body_[pair_ij_[p].second]] < t ? 2 : 0));
+    }
+  }
   body_pair_begin_.assign(static_cast<size_t>(nb) + 1, 0);
-  for (const auto& [i, j] : pair_ij_) {
-    ++body_pair_begin_[sub_body_[i] + 1];
-    ++body_pair_begin_[sub_body_[j] + 1];
+  for (int p = 0; p < np; ++p) {
+    if (summed(p, 0)) ++body_pair_begin_[sub_body_[pair_ij_[p].first] + 1];
+    if (summed(p, 1)) ++body_pair_begin_[sub_body_[pair_ij_[p].second] + 1];
   }
   for (int b = 0; b < nb; ++b) body_pair_begin_[b + 1] += body_pair_begin_[b];
-  body_pair_.resize(static_cast<size_t>(2) * np);
+  body_pair_.resize(static_cast<size_t>(body_pair_begin_[nb]));
   body_pair_fill_.assign(body_pair_begin_.begin(), body_pair_begin_.end() - 1);
   for (int p = 0; p < np; ++p) {
-    body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].first]]++] = 2 * p;
-    body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].second]]++] = 2 * p + 1;
+    if (summed(p, 0)) body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].first]]++] = 2 * p;
+    if (summed(p, 1)) body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].second]]++] = 2 * p + 1;
   }
+}
+
+World::TeamShare World::team_share() const {
+  // Outside a team (or a team of one) everything; in a team the cut index_body_pairs made at
+  // the last build, or before any an even cut of the bodies and of the list.
+  const int nb = n_bodies(), np = static_cast<int>(pair_ij_.size());
+  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+  if (nt == 1) return {0, nb, 0, n_subs(), 0, np};
+  int b0, b1, p0, p1;
+  if (team_body_cut_.size() == static_cast<size_t>(nt) + 1 && team_body_cut_[nt] == nb && team_pair_cut_[nt] == np) {
+    b0 = team_body_cut_[t];
+    b1 = team_body_cut_[t + 1];
+    p0 = team_pair_cut_[t];
+    p1 = team_pair_cut_[t + 1];
+  } else {
+    b0 = static_cast<int>(static_cast<std::int64_t>(nb) * t / nt);
+    b1 = static_cast<int>(static_cast<std::int64_t>(nb) * (t + 1) / nt);
+    p0 = static_cast<int>(static_cast<std::int64_t>(np) * t / nt);
+    p1 = static_cast<int>(static_cast<std::int64_t>(np) * (t + 1) / nt);
+  }
+  return {b0, b1, sub_begin_[b0], sub_begin_[b1], p0, p1};
 }
 
 lanes::Arrays World::lane_arrays() const {
@@ -794,9 +858,9 @@ void World::pair_forces() {
   }
   // The lanes: this thread's share [p0, p1) of the list, its touching pairs listed in
   // lane_pairs_[p0, p0 + n) (outside a team: all of it).
-  const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-  const int p0 = static_cast<int>(static_cast<std::int64_t>(np) * t / nt);
-  const int p1 = static_cast<int>(static_cast<std::int64_t>(np) * (t + 1) / nt);
+  const int t = omp_get_thread_num();
+  const TeamShare share = team_share();
+  const int p0 = share.p0, p1 = share.p1;
   // Each thread's list has room for its share and a group more (lane_pairs_ holds np + kWidth × threads).
   int* listed = lane_pairs_.data() + p0 + lanes::kWidth * t;
   int n = 0;
@@ -835,9 +899,10 @@ void World::pair_forces() {
   if (n > 0) {
     fill_last_group(listed, n);  // its extra lanes are not added
     lanes::Arrays a = lane_arrays();
-    if (!results_in_slots_) {
+    if (!results_in_slots_ || team_adds_) {
       a.f = reinterpret_cast<double*>(f_.data());
       a.tau = reinterpret_cast<double*>(tau_.data());
+      if (team_adds_) a.slot_side = pair_slot_side_.data();
     }
     lanes_->pairs(a, listed, n);
   }
@@ -873,10 +938,9 @@ void World::wall_forces_lanes() {
   // A thread's share of the sub-spheres: each one's walls queried and tested in wall order, the
   // touching ones listed; every kWallChunk contacts (at a sub-sphere's end) the lanes run them
   // and each sub-sphere sums its walls' results in wall order, as wall_forces does one by one.
-  const int n = n_subs();
-  const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-  const int s0 = static_cast<int>(static_cast<std::int64_t>(n) * t / nt);
-  const int s1 = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / nt);
+  const int t = omp_get_thread_num();
+  const TeamShare share = team_share();
+  const int s0 = share.s0, s1 = share.s1;
   WallLanes& buf = wall_lanes_by_thread_[t];
   lanes::WallContact* listed = buf.contacts.data();
   const lanes::Arrays a = lane_arrays();
@@ -919,12 +983,11 @@ void World::wall_forces() {
     wall_forces_lanes();
     return;
   }
-  const int n = n_subs();
   const int nw = n_walls();
   const bool lever_com = def_.lever_arm == LeverArm::kCentreOfMass;
   const double dt = dt_;
-#pragma omp for schedule(static)
-  for (int s = 0; s < n; ++s) {
+  const TeamShare share = team_share();
+  for (int s = share.s0; s < share.s1; ++s) {
     Vec3 F_sum = Vec3::Zero(), T_sum = Vec3::Zero();
     std::uint32_t touch = 0;
     const int b = sub_body_[s];
@@ -961,6 +1024,7 @@ void World::wall_forces() {
     wall_torque_[s] = T_sum;
     wall_touch_[s] = touch;
   }
+#pragma omp barrier
 }
 
 void World::add_wall_results() {
@@ -991,12 +1055,13 @@ void World::add_gravity() {
 void World::gather_forces(bool and_kick) {
   // Several threads: each body sums its own pairs' results in pair order, then its sub-spheres'
   // wall results in sub-sphere order, onto gravity — the additions one thread makes as it goes
-  // (pair_forces, wall_forces), in the same order on every body, so the same bits.
-  const int nb = n_bodies();
-#pragma omp for schedule(static) nowait
-  for (int b = 0; b < nb; ++b) {
-    Vec3 f = m_[b] * def_.gravity;
-    Vec3 t = Vec3::Zero();
+  // (pair_forces, wall_forces), in the same order on every body, so the same bits. With
+  // team_adds_ the lanes have added the body's first share of pairs onto gravity already, and
+  // the body's list holds the rest (index_body_pairs).
+  const TeamShare share = team_share();
+  for (int b = share.b0; b < share.b1; ++b) {
+    Vec3 f = team_adds_ ? f_[b] : Vec3(m_[b] * def_.gravity);
+    Vec3 t = team_adds_ ? tau_[b] : Vec3::Zero();
     for (int k = body_pair_begin_[b]; k < body_pair_begin_[b + 1]; ++k) {
       const int e = body_pair_[k], p = e >> 1;
       if (!pair_touch_[p]) continue;
@@ -1028,7 +1093,7 @@ void World::step_team(std::exception_ptr& error, bool walls_for_next) {
   // nothing reads the clock or the walls until the next step's first barrier, so the master
   // advances them there while the team sums its bodies (and a thread that is done may start
   // the next step's kick and drift: its own bodies only).
-  update_neighbours_team(kick_and_drift(true, false), error);
+  update_neighbours_team(kick_and_drift(true, team_adds_), error);
   if (error) return;  // set in the single construct, seen by every thread after its barrier
   pair_forces();
   wall_forces();  // ends with a barrier
@@ -1044,12 +1109,24 @@ void World::step_team(std::exception_ptr& error, bool walls_for_next) {
 void World::run_team(std::int64_t count) {
   move_walls();
   std::exception_ptr error;
+  int team = def_.threads;
 #pragma omp parallel num_threads(def_.threads)
-  for (std::int64_t k = 0; k < count; ++k) {
-    step_team(error, k + 1 < count);
-    if (error) break;  // every thread threw (rebuild_neighbours): all leave together
+  {
+    // The list's shares that add onto the bodies were cut for def_.threads (index_body_pairs):
+    // a smaller team (the runtime's thread limit) would race on them, so it takes no step.
+    const bool whole = omp_get_num_threads() == def_.threads;
+#pragma omp master
+    team = omp_get_num_threads();
+    for (std::int64_t k = 0; whole && k < count; ++k) {
+      step_team(error, k + 1 < count);
+      if (error) break;  // every thread threw (rebuild_neighbours): all leave together
+    }
   }
   if (error) std::rethrow_exception(error);
+  if (team != def_.threads) {
+    throw SimulationError("asked for " + std::to_string(def_.threads) + " threads, the OpenMP runtime gave " +
+                          std::to_string(team) + " (OMP_THREAD_LIMIT?)");
+  }
 }
 
 void World::step() {

@@ -194,7 +194,11 @@ class World {
   bool walls_moved_past_skin() const;         // a wall moved > skin/2 since the last build
   void update_neighbours_team(bool moved, std::exception_ptr& error);  // the team decides and rebuilds together
   void rebuild_neighbours();                  // shared: wall masks, cell search, pair constants
-  void index_body_pairs();                    // several threads: each body's pairs, for gather_forces
+  void index_body_pairs();                    // several threads: the team's cut, each body's pairs (or those it sums from slots), for gather_forces
+  struct TeamShare {  // a thread's bodies [b0, b1), their sub-spheres [s0, s1), the pairs [p0, p1) of its bodies as i
+    int b0, b1, s0, s1, p0, p1;
+  };
+  TeamShare team_share() const;               // this thread's (everything outside a team)
   void sort_storage();
   void pair_forces();                         // shared, per pair (no barrier after it)
   void wall_forces();                         // shared, per sub-sphere
@@ -252,6 +256,7 @@ class World {
   bool pair_lanes_ = false;                        // pairs through the lanes (some species pair is served)
   bool wall_lanes_ = false;                        // walls through the lanes (every species and wall is served)
   bool results_in_slots_ = false;                  // pair results go to pair_result_ (see finalize)
+  bool team_adds_ = false;                         // a team's lanes add onto the bodies (see index_body_pairs)
   bool all_spheres_ = false;                       // every body is one sphere: sub-sphere slot = body slot
   struct WallLanes {                               // a thread's wall contacts, a chunk at a time
     std::vector<lanes::WallContact> contacts;
@@ -290,6 +295,9 @@ class World {
   std::vector<PairResult> pair_result_;  // written when results_in_slots_ (see pair_forces)
   std::vector<int> lane_pairs_;          // with the lanes: each thread's touching pairs, in its share's slots
   std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
+  std::vector<char> pair_slot_side_;      // team_adds_: per pair, bit 0 / 1: the i / j side goes to the result slot
+  std::vector<int> body_share_;           // team_adds_: per body, the first share of the list with a pair of it
+  std::vector<int> team_body_cut_, team_pair_cut_;  // threads > 1: share t's first body and pair, t = 0..threads
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
   bool walls_past_skin_ = false;          // move_walls: a wall moved > skin/2 since the last build
   bool rebuild_failed_ = false;           // a shared part of the rebuild ran out of memory

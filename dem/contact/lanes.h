@@ -50,6 +50,9 @@ struct Arrays {
   double* result = nullptr;
   double* f = nullptr;    ///< when set, the pairs' results go onto the bodies' forces (three per body) ...
   double* tau = nullptr;  ///< ... and torques, pair after pair, instead of into `result`
+  /// With f: per pair, bit 0 / bit 1: its i / j side goes to the result slot (whole) instead
+  /// of onto that body (a team's pair whose body an earlier share adds onto: World::index_body_pairs).
+  const char* slot_side = nullptr;
   const LawConstants* law = nullptr;  ///< n_species² entries
   int n_species = 0;
   // Walls (the wall kernel only).

@@ -254,10 +254,23 @@ template <int kLever, bool kSpheres>
     by_lane(torque_i, Ti);
     by_lane(torque_j, Tj);
     for (int l = 0; l < lanes_used; ++l) {
-      add3(A.f + 3 * BI[l], F[l]);
-      sub3(A.f + 3 * BJ[l], F[l]);
-      add3(A.tau + 3 * BI[l], Ti[l]);
-      add3(A.tau + 3 * BJ[l], Tj[l]);
+      const int slot = A.slot_side ? A.slot_side[P[l]] : 0;
+      if (slot != 0) {  // a side for the body's own thread to add after the pairs
+        double* q = A.result + static_cast<long>(P[l]) * 9;
+        for (int k = 0; k < 3; ++k) {
+          q[k] = F[l][k];
+          q[3 + k] = Ti[l][k];
+          q[6 + k] = Tj[l][k];
+        }
+      }
+      if (!(slot & 1)) {
+        add3(A.f + 3 * BI[l], F[l]);
+        add3(A.tau + 3 * BI[l], Ti[l]);
+      }
+      if (!(slot & 2)) {
+        sub3(A.f + 3 * BJ[l], F[l]);
+        add3(A.tau + 3 * BJ[l], Tj[l]);
+      }
     }
     return;
   }
