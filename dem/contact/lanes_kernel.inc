@@ -201,7 +201,8 @@ struct LawOutput {
 
 /// kSpheres: every body is one sphere at its centre of mass, so a sub-sphere's slot is its body's
 /// and its position is its body's, to the bit (World::kick_and_drift copies it).
-template <int kLever, bool kSpheres>
+/// kSlots: Arrays::slot_side is set (a team's lanes adding onto the bodies).
+template <int kLever, bool kSpheres, bool kSlots>
 [[gnu::always_inline]] inline void four_pairs(const Arrays& A, const int* P, int lanes_used) {
   int I[4], J[4], BI[4], BJ[4];
   const LawConstants* L[4];
@@ -253,23 +254,32 @@ template <int kLever, bool kSpheres>
     by_lane(r.force, F);
     by_lane(torque_i, Ti);
     by_lane(torque_j, Tj);
-    for (int l = 0; l < lanes_used; ++l) {
-      const int slot = A.slot_side ? A.slot_side[P[l]] : 0;
-      if (slot != 0) {  // a side for the body's own thread to add after the pairs
-        double* q = A.result + static_cast<long>(P[l]) * 9;
-        for (int k = 0; k < 3; ++k) {
-          q[k] = F[l][k];
-          q[3 + k] = Ti[l][k];
-          q[6 + k] = Tj[l][k];
-        }
-      }
-      if (!(slot & 1)) {
+    if constexpr (!kSlots) {  // one thread: both sides onto the bodies
+      for (int l = 0; l < lanes_used; ++l) {
         add3(A.f + 3 * BI[l], F[l]);
-        add3(A.tau + 3 * BI[l], Ti[l]);
-      }
-      if (!(slot & 2)) {
         sub3(A.f + 3 * BJ[l], F[l]);
+        add3(A.tau + 3 * BI[l], Ti[l]);
         add3(A.tau + 3 * BJ[l], Tj[l]);
+      }
+    } else {
+      for (int l = 0; l < lanes_used; ++l) {
+        const int slot = A.slot_side[P[l]];
+        if (slot != 0) {  // a side for the body's own thread to add after the pairs
+          double* q = A.result + static_cast<long>(P[l]) * 9;
+          for (int k = 0; k < 3; ++k) {
+            q[k] = F[l][k];
+            q[3 + k] = Ti[l][k];
+            q[6 + k] = Tj[l][k];
+          }
+        }
+        if (!(slot & 1)) {
+          add3(A.f + 3 * BI[l], F[l]);
+          add3(A.tau + 3 * BI[l], Ti[l]);
+        }
+        if (!(slot & 2)) {
+          sub3(A.f + 3 * BJ[l], F[l]);
+          add3(A.tau + 3 * BJ[l], Tj[l]);
+        }
       }
     }
     return;
@@ -317,7 +327,7 @@ template <int kLever>
   scatter3(out, lane, 6, 3, cross(arm, res.force) + res.roll_i);
 }
 
-template <int kLever, bool kSpheres>
+template <int kLever, bool kSpheres, bool kSlots>
 void all_pairs(const Arrays& a, const int* pairs, int n) {
   // With `prefetch`, the lines of the pairs kAhead places on that the lanes will read and write
   // and that no stream the hardware follows brings in: the history and constants at the
@@ -342,7 +352,7 @@ void all_pairs(const Arrays& a, const int* pairs, int n) {
         }
       }
     }
-    four_pairs<kLever, kSpheres>(a, pairs + k, n - k < 4 ? n - k : 4);
+    four_pairs<kLever, kSpheres, kSlots>(a, pairs + k, n - k < 4 ? n - k : 4);
   }
 }
 
@@ -351,19 +361,21 @@ void all_walls(const Arrays& a, const WallContact* c, double* out, int n) {
   for (int k = 0; k < n; k += 4) four_walls<kLever>(a, c + k, out + 6 * k);
 }
 
-void run_pairs(const Arrays& a, const int* pairs, int n) {
-  if (a.spheres) {
-    switch (a.lever) {
-      case 0: all_pairs<0, true>(a, pairs, n); break;
-      case 1: all_pairs<1, true>(a, pairs, n); break;
-      default: all_pairs<2, true>(a, pairs, n); break;
-    }
-    return;
-  }
+template <bool kSpheres, bool kSlots>
+void pairs_with_lever(const Arrays& a, const int* pairs, int n) {
   switch (a.lever) {
-    case 0: all_pairs<0, false>(a, pairs, n); break;
-    case 1: all_pairs<1, false>(a, pairs, n); break;
-    default: all_pairs<2, false>(a, pairs, n); break;
+    case 0: all_pairs<0, kSpheres, kSlots>(a, pairs, n); break;
+    case 1: all_pairs<1, kSpheres, kSlots>(a, pairs, n); break;
+    default: all_pairs<2, kSpheres, kSlots>(a, pairs, n); break;
+  }
+}
+
+void run_pairs(const Arrays& a, const int* pairs, int n) {
+  const bool slots = a.f && a.slot_side;
+  if (a.spheres) {
+    slots ? pairs_with_lever<true, true>(a, pairs, n) : pairs_with_lever<true, false>(a, pairs, n);
+  } else {
+    slots ? pairs_with_lever<false, true>(a, pairs, n) : pairs_with_lever<false, false>(a, pairs, n);
   }
 }
 
