@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -12,6 +13,7 @@
 
 #include "dem/contact/model.h"
 #include "dem/errors.h"
+#include "dem/team.h"
 
 namespace demcal::dem {
 
@@ -612,19 +614,37 @@ void World::rebuild_neighbours() {
     wall_near_[s] = near;
   }
   grid_.find_pairs(sub_x_, sub_r_, sub_body_, skin_, candidates_);
+  on_one_thread(rebuild_failed_, [&] {
+    touch_scratch_.resize(candidates_.size());
+    hist_scratch_.resize(candidates_.size());
+  });
+  {
+    // Merge: both lists are sorted by (i, j); histories of surviving pairs carry over. Each
+    // thread merges the pairs whose i is one of its bodies at the last build's cut (the next
+    // cut is close to it), so that it writes the lines its own steps will read.
+    const TeamShare share = team_share();
+    const auto from = [&](const std::vector<std::pair<int, int>>& list, int s) {
+      return static_cast<size_t>(std::lower_bound(list.begin(), list.end(), std::pair<int, int>(s, INT_MIN)) - list.begin());
+    };
+    const size_t c1 = from(candidates_, share.s1);
+    size_t k = from(pair_ij_, share.s0);
+    for (size_t c = from(candidates_, share.s0); c < c1; ++c) {
+      const auto& ij = candidates_[c];
+      while (k < pair_ij_.size() && pair_ij_[k] < ij) ++k;
+      if (k < pair_ij_.size() && pair_ij_[k] == ij) {
+        touch_scratch_[c] = pair_touch_[k];
+        hist_scratch_.copy(pair_hist_, k, c, 1);
+      } else {
+        touch_scratch_[c] = 0;
+        hist_scratch_.reset(c);
+      }
+    }
+    std::copy(sub_x_.begin() + share.s0, sub_x_.begin() + share.s1, sub_x_built_.begin() + share.s0);
+  }
+#pragma omp barrier
 #pragma omp single
   {
     try {
-      // Merge: both lists are sorted by (i, j); histories of surviving pairs carry over.
-      touch_scratch_.clear();
-      hist_scratch_.clear();
-      size_t k = 0;
-      for (const auto& ij : candidates_) {
-        while (k < pair_ij_.size() && pair_ij_[k] < ij) ++k;
-        const bool kept = k < pair_ij_.size() && pair_ij_[k] == ij;
-        touch_scratch_.push_back(kept ? pair_touch_[k] : 0);
-        hist_scratch_.push_back(pair_hist_, kept ? static_cast<std::ptrdiff_t>(k) : -1);
-      }
       pair_ij_.swap(candidates_);
       pair_touch_.swap(touch_scratch_);
       pair_hist_.swap(hist_scratch_);
@@ -632,7 +652,6 @@ void World::rebuild_neighbours() {
       if (results_in_slots_) pair_result_.resize(pair_ij_.size());
       if (pair_lanes_) lane_pairs_.resize(pair_ij_.size() + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
       if (def_.threads > 1) index_body_pairs();
-      sub_x_built_ = sub_x_;
       ++rebuilds_;
       rebuild_failed_ = false;
     } catch (...) {
@@ -642,13 +661,14 @@ void World::rebuild_neighbours() {
   if (rebuild_failed_) throw std::bad_alloc();
   // A pair's effective radius and mass are constants of the pair: two divisions once per
   // build instead of once per touching step.
-  const int np = static_cast<int>(pair_ij_.size());
-#pragma omp for schedule(static)
-  for (int p = 0; p < np; ++p) {
+  // Each thread its own pairs at the new cut.
+  const TeamShare share = team_share();
+  for (int p = share.p0; p < share.p1; ++p) {
     const auto [i, j] = pair_ij_[p];
     const double mi = m_[sub_body_[i]], mj = m_[sub_body_[j]];
     pair_star_[p] = {sub_r_[i] * sub_r_[j] / (sub_r_[i] + sub_r_[j]), mi * mj / (mi + mj)};
   }
+#pragma omp barrier
 }
 
 void World::index_body_pairs() {
@@ -664,20 +684,29 @@ void World::index_body_pairs() {
   // The team's cut (team_share): every phase gives a thread the same bodies, and the list's
   // pairs of those bodies as i (the list is in i order), so that the pairs a thread computes
   // are mostly its own bodies' and the lines it reads and writes stay in its core's caches.
-  // The cut balances pairs plus bodies (a body's kick, drift and walls).
+  // The cut balances the step's cost as one thread's profile shares it out (docs/BENCHMARKS.md
+  // §18): a listed pair's test 1, a touching pair's law 8 more (the flags of the last step:
+  // the merge kept them), a body's kick, drift and walls 8.
+  constexpr std::int64_t kListed = 1, kTouching = 8, kBody = 8;
   std::vector<int>& own = body_pair_fill_;  // scratch: own[b] = the first pair of body b as i
   own.assign(static_cast<size_t>(nb) + 1, 0);
   for (const auto& ij : pair_ij_) ++own[sub_body_[ij.first] + 1];
   for (int b = 0; b < nb; ++b) own[b + 1] += own[b];
+  std::int64_t total = kBody * nb;
+  for (int p = 0; p < np; ++p) total += kListed + (pair_touch_[p] ? kTouching : 0);
   team_body_cut_.assign(static_cast<size_t>(nt) + 1, nb);
   team_pair_cut_.assign(static_cast<size_t>(nt) + 1, np);
   team_body_cut_[0] = team_pair_cut_[0] = 0;
+  std::int64_t cost = 0;  // of the bodies before `next` and their pairs
+  int next = 0;
   for (int k = 1; k < nt; ++k) {
-    const std::int64_t target = (static_cast<std::int64_t>(np) + nb) * k / nt;
-    int b = team_body_cut_[k - 1];
-    while (b < nb && own[b] + b < target) ++b;
-    team_body_cut_[k] = b;
-    team_pair_cut_[k] = own[b];
+    const std::int64_t target = total * k / nt;
+    for (; next < nb && cost < target; ++next) {
+      cost += kBody;
+      for (int p = own[next]; p < own[next + 1]; ++p) cost += kListed + (pair_touch_[p] ? kTouching : 0);
+    }
+    team_body_cut_[k] = next;
+    team_pair_cut_[k] = own[next];
   }
   auto share_of = [&](int p) {  // the share of pair p
     return static_cast<int>(std::upper_bound(team_pair_cut_.begin() + 1, team_pair_cut_.end() - 1, p) -

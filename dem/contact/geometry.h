@@ -52,6 +52,11 @@ class HistoryStore {
     delta_t_.assign(n, Vec3::Zero());
     m_roll_.assign(spring_ ? n : 0, Vec3::Zero());
   }
+  /// n slots; new ones hold no defined value until set.
+  void resize(std::size_t n) {
+    delta_t_.resize(n);
+    if (spring_) m_roll_.resize(n);
+  }
   void reserve(std::size_t n) {
     delta_t_.reserve(n);
     if (spring_) m_roll_.reserve(n);
