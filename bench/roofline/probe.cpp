@@ -1,7 +1,9 @@
 // This machine's ceilings for the roofline of docs/BENCHMARKS.md §11: the core clock, the
 // floating-point peaks (scalar add + multiply, AVX2 fused multiply-add), the throughput of the
 // two long-latency operations the contact law leans on (square root, division), and memory
-// bandwidth (STREAM triad) from the caches to main memory. One JSON object on stdout.
+// bandwidth (STREAM triad) from the caches to main memory; and what a step costs two threads
+// that share a pile, before any work: a barrier, a cache line's trip from one core to the other,
+// and a step reduced to its exchange (§17). One JSON object on stdout.
 //
 // Each kernel runs enough work for about 0.2 s and reports the best of five runs (a probe of a
 // ceiling takes the fastest repetition; the slow ones are the machine's other work). Built by
@@ -10,6 +12,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -140,6 +143,69 @@ double triad(std::size_t bytes, int threads) {
   return 24.0 * static_cast<double>(n) * static_cast<double>(reps) / t;
 }
 
+// A cache line's trip from one core to the other: two threads pass a counter back and forth,
+// each waiting for the other's store (ns one way).
+double line_trip_ns() {
+  const int n = 200'000;
+  std::atomic<int> turn{0};
+  const double t = seconds_of([&] {
+    turn.store(0);
+#pragma omp parallel num_threads(2)
+    {
+      const int me = omp_get_thread_num();
+      for (int i = 0; i < n; ++i) {
+        while (turn.load(std::memory_order_acquire) != 2 * i + me) {
+        }
+        turn.store(2 * i + me + 1, std::memory_order_release);
+      }
+    }
+  });
+  return t / (2.0 * n) * 1e9;
+}
+
+struct alignas(64) Line {
+  double d[8];
+};
+
+// A step of a pile shared by two threads, reduced to its synchronisation (µs a step): each
+// thread writes its `lines` lines (the state of its bodies at the interface), and the other
+// reads them. `barriers` 2: barrier, each thread reads the other's lines and writes as many lines
+// of results for it, barrier, each reads the results meant for it (a pair across the interface
+// computed once). `barriers` 1: the state in two buffers by the step's parity, one barrier, each
+// reads the other's lines (a pair across computed on both sides: no results return).
+double step_floor_us(int lines, int barriers) {
+  const int steps = 20'000;
+  std::vector<Line> state[2][2], result[2];
+  for (int t = 0; t < 2; ++t) {
+    state[t][0].assign(lines + 1, Line{});
+    state[t][1].assign(lines + 1, Line{});
+    result[t].assign(lines + 1, Line{});
+  }
+  double sink[2] = {0, 0};
+  const double t = seconds_of([&] {
+#pragma omp parallel num_threads(2)
+    {
+      const int me = omp_get_thread_num(), other = 1 - me;
+      double acc = 0;
+      for (int s = 0; s < steps; ++s) {
+        const int b = barriers == 1 ? s & 1 : 0;
+        for (int k = 0; k < lines; ++k) state[me][b][k].d[0] = s + k + acc * 1e-300;
+#pragma omp barrier
+        if (barriers == 1) {
+          for (int k = 0; k < lines; ++k) acc += state[other][b][k].d[0];
+          continue;
+        }
+        for (int k = 0; k < lines; ++k) result[other][k].d[0] = 0.5 * state[other][b][k].d[0];
+#pragma omp barrier
+        for (int k = 0; k < lines; ++k) acc += result[me][k].d[0];
+      }
+      sink[me] = acc;
+    }
+  });
+  g_sink = sink[0] + sink[1];
+  return t / steps * 1e6;
+}
+
 }  // namespace
 
 int main() {
@@ -156,6 +222,14 @@ int main() {
     std::printf("%s\"%s_1t\": %.1f, \"%s_2t\": %.1f", k ? ", " : "", names[k], triad(sizes[k], 1) / 1e9, names[k],
                 triad(sizes[k], 2) / 1e9);
   }
-  std::printf("}\n}\n");
+  std::printf("},\n");
+  std::printf("  \"two_threads\": {\"line_trip_ns\": %.1f, \"step_floor_us\": {", line_trip_ns());
+  const int lines[] = {0, 32, 64, 128, 256};
+  for (int barriers = 2; barriers >= 1; --barriers) {
+    std::printf("%s\"%d_barriers\": {", barriers == 2 ? "" : ", ", barriers);
+    for (int k = 0; k < 5; ++k) std::printf("%s\"%d\": %.2f", k ? ", " : "", lines[k], step_floor_us(lines[k], barriers));
+    std::printf("}");
+  }
+  std::printf("}}\n}\n");
   return 0;
 }
