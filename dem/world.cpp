@@ -762,7 +762,8 @@ World::TeamShare World::team_share() const {
 }
 
 lanes::Arrays World::lane_arrays() const {
-  static_assert(sizeof(Vec3) == 3 * sizeof(double) &&                     sizeof(PairResult) == 9 * sizeof(double) && sizeof(PairStar) == 2 * sizeof(double) &&
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(PairResult) == 9 * sizeof(double) &&
+                    sizeof(PairStar) == 2 * sizeof(double) &&
                     sizeof(std::pair<int, int>) == 2 * sizeof(int),
                 "the lanes read these as plain arrays (lanes.h)");
   // The kernels write the histories and results through these: the world's own arrays.

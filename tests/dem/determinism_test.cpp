@@ -3,7 +3,10 @@
 // their own slots and summed serially in contact order.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <memory>
+#include <string>
 
 #include "dem/body/particle_template.h"
 #include "dem/scenarios/repose_test.h"
@@ -71,6 +74,31 @@ TEST(Determinism, RunStepsTakesTheStepsOfOneAtATime) {
     EXPECT_EQ(chunked->run_steps(5, until), 0) << "no step at or past the stop time";
   }
   EXPECT_GT(one_at_a_time->rebuilds(), 1) << "the list should be rebuilt inside the run";
+}
+
+TEST(Determinism, ATeamSmallerThanAskedTakesNoStep) {
+  // A team's lanes add onto the bodies by a cut made for its thread count: run inside another
+  // parallel region (nested teams off, so the runtime gives one thread) the world refuses
+  // with a message instead of stepping with a cut that is not its team's.
+  WorldDef d = verify::test_world({3.8e8, 0.4, 1180}, InteractionDef{}, verify::cube_planes(0.03), 0.2, Vec3(0, 0, -9.81));
+  d.threads = 2;
+  World w(d);
+  for (int k = 0; k < 4; ++k) w.add_body(sphere_body(0, 0.0035, 1180, Vec3(0.008 + 0.0069 * k, 0.015, 0.004)));
+  w.finalize();
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  std::string message;
+#pragma omp parallel num_threads(2)
+#pragma omp master
+  try {
+    w.run_steps(3, 1.0);
+  } catch (const SimulationError& e) {
+    message = e.what();
+  }
+  omp_set_max_active_levels(levels);
+  EXPECT_NE(message.find("asked for 2 threads"), std::string::npos) << message;
+  EXPECT_EQ(w.steps(), 0);
+  EXPECT_EQ(w.run_steps(3, 1.0), 3) << "a team of its own size steps";
 }
 
 TEST(Determinism, SeedChangesThePacking) {
