@@ -17,6 +17,24 @@
 
 namespace demcal::dem {
 
+namespace {
+
+/// The table row of a contact's rolling kind, or null where it has none.
+const SubModelInfo* rolling_row(const ContactConstants& c) {
+  const int row = c[Kind::kRolling].model;
+  return row >= 0 ? rows(Kind::kRolling)[row] : nullptr;
+}
+
+/// Whether any of `constants` keeps a rolling spring torque in its history.
+bool keeps_spring_torque(const std::vector<ContactConstants>& constants) {
+  return std::any_of(constants.begin(), constants.end(), [](const ContactConstants& c) {
+    const SubModelInfo* row = rolling_row(c);
+    return row != nullptr && row->keeps_spring_torque;
+  });
+}
+
+}  // namespace
+
 void InteractionTable::resize(int species, int materials) {
   n_species = species;
   n_materials = materials;
@@ -222,14 +240,12 @@ void World::finalize() {
     }
   }
   pair_needs_I_roll_.resize(pair_constants_.size());
-  bool pair_spring = false;
   for (size_t k = 0; k < pair_constants_.size(); ++k) {
-    const int row = pair_constants_[k][Kind::kRolling].model;
-    pair_needs_I_roll_[k] = row >= 0 && rows(Kind::kRolling)[row]->uses_rolling_inertia;
-    pair_spring = pair_spring || (row >= 0 && rows(Kind::kRolling)[row]->keeps_spring_torque);
+    const SubModelInfo* row = rolling_row(pair_constants_[k]);
+    pair_needs_I_roll_[k] = row != nullptr && row->uses_rolling_inertia;
   }
-  pair_hist_.keep_spring_torque(pair_spring);
-  hist_scratch_.keep_spring_torque(pair_spring);
+  pair_hist_.keep_spring_torque(keeps_spring_torque(pair_constants_));
+  hist_scratch_.keep_spring_torque(pair_hist_.keeps_spring_torque());
   // The species pairs (and walls) the four-lane law serves.
   lane_law_.assign(pair_constants_.size(), lanes::LawConstants{});
   lane_ok_.assign(pair_constants_.size(), 0);
@@ -273,12 +289,7 @@ void World::finalize() {
   sub_x_built_.resize(n);
   f_.assign(n_bodies(), Vec3::Zero());
   tau_.assign(n_bodies(), Vec3::Zero());
-  bool wall_spring = false;
-  for (const ContactConstants& c : wall_constants_) {
-    const int row = c[Kind::kRolling].model;
-    wall_spring = wall_spring || (row >= 0 && rows(Kind::kRolling)[row]->keeps_spring_torque);
-  }
-  wall_hist_.keep_spring_torque(wall_spring);
+  wall_hist_.keep_spring_torque(keeps_spring_torque(wall_constants_));
   wall_hist_.assign(static_cast<size_t>(n) * nw);
   wall_force_.assign(n, Vec3::Zero());
   wall_torque_.assign(n, Vec3::Zero());
@@ -708,22 +719,21 @@ void World::index_body_pairs() {
     team_body_cut_[k] = next;
     team_pair_cut_[k] = own[next];
   }
-  auto share_of = [&](int p) {  // the share of pair p
-    return static_cast<int>(std::upper_bound(team_pair_cut_.begin() + 1, team_pair_cut_.end() - 1, p) -
-                            (team_pair_cut_.begin() + 1));
-  };
   auto summed = [&](int p, int side) { return !team_adds_ || (pair_slot_side_[p] >> side & 1); };
   if (team_adds_) {
-    body_share_.assign(static_cast<size_t>(nb), nt);
-    for (int p = 0; p < np; ++p) {
-      const int t = share_of(p);
-      for (int b : {sub_body_[pair_ij_[p].first], sub_body_[pair_ij_[p].second]}) body_share_[b] = std::min(body_share_[b], t);
-    }
+    // Shares in order: a body's first share is the first to reach it.
+    body_share_.assign(static_cast<size_t>(nb), -1);
     pair_slot_side_.resize(static_cast<size_t>(np));
-    for (int p = 0; p < np; ++p) {
-      const int t = share_of(p);
-      pair_slot_side_[p] = static_cast<char>((body_share_[sub_body_[pair_ij_[p].first]] < t ? 1 : 0) |
-                                             (body_share_[sub_body_[pair_ij_[p].second]] < t ? 2 : 0));
+    for (int t = 0; t < nt; ++t) {
+      for (int p = team_pair_cut_[t]; p < team_pair_cut_[t + 1]; ++p) {
+        char side = 0;
+        for (const int k : {0, 1}) {
+          int& first = body_share_[sub_body_[k == 0 ? pair_ij_[p].first : pair_ij_[p].second]];
+          if (first < 0) first = t;
+          if (first < t) side |= static_cast<char>(1 << k);
+        }
+        pair_slot_side_[p] = side;
+      }
     }
   }
   body_pair_begin_.assign(static_cast<size_t>(nb) + 1, 0);
@@ -742,23 +752,13 @@ void World::index_body_pairs() {
 
 World::TeamShare World::team_share() const {
   // Outside a team (or a team of one) everything; in a team the cut index_body_pairs made at
-  // the last build, or before any an even cut of the bodies and of the list.
+  // the last build (finalize makes the first; run_team refuses a team of another size).
   const int nb = n_bodies(), np = static_cast<int>(pair_ij_.size());
   const int nt = omp_get_num_threads(), t = omp_get_thread_num();
   if (nt == 1) return {0, nb, 0, n_subs(), 0, np};
-  int b0, b1, p0, p1;
-  if (team_body_cut_.size() == static_cast<size_t>(nt) + 1 && team_body_cut_[nt] == nb && team_pair_cut_[nt] == np) {
-    b0 = team_body_cut_[t];
-    b1 = team_body_cut_[t + 1];
-    p0 = team_pair_cut_[t];
-    p1 = team_pair_cut_[t + 1];
-  } else {
-    b0 = static_cast<int>(static_cast<std::int64_t>(nb) * t / nt);
-    b1 = static_cast<int>(static_cast<std::int64_t>(nb) * (t + 1) / nt);
-    p0 = static_cast<int>(static_cast<std::int64_t>(np) * t / nt);
-    p1 = static_cast<int>(static_cast<std::int64_t>(np) * (t + 1) / nt);
-  }
-  return {b0, b1, sub_begin_[b0], sub_begin_[b1], p0, p1};
+  DEMCAL_ASSERT(team_body_cut_.size() == static_cast<size_t>(nt) + 1 && team_pair_cut_[nt] == np, "a cut for this team");
+  const int b0 = team_body_cut_[t], b1 = team_body_cut_[t + 1];
+  return {b0, b1, sub_begin_[b0], sub_begin_[b1], team_pair_cut_[t], team_pair_cut_[t + 1]};
 }
 
 lanes::Arrays World::lane_arrays() const {

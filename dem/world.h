@@ -296,7 +296,7 @@ class World {
   std::vector<int> lane_pairs_;          // with the lanes: each thread's touching pairs, in its share's slots
   std::vector<int> body_pair_begin_, body_pair_, body_pair_fill_;  // threads > 1: per body, p * 2 + side
   std::vector<char> pair_slot_side_;      // team_adds_: per pair, bit 0 / 1: the i / j side goes to the result slot
-  std::vector<int> body_share_;           // team_adds_: per body, the first share of the list with a pair of it
+  std::vector<int> body_share_;           // team_adds_, scratch of index_body_pairs: per body, the first share with a pair of it
   std::vector<int> team_body_cut_, team_pair_cut_;  // threads > 1: share t's first body and pair, t = 0..threads
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
   bool walls_past_skin_ = false;          // move_walls: a wall moved > skin/2 since the last build

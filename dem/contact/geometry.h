@@ -61,10 +61,6 @@ class HistoryStore {
     delta_t_.reserve(n);
     if (spring_) m_roll_.reserve(n);
   }
-  void clear() {
-    delta_t_.clear();
-    m_roll_.clear();
-  }
   void swap(HistoryStore& o) {
     delta_t_.swap(o.delta_t_);
     m_roll_.swap(o.m_roll_);
@@ -80,11 +76,6 @@ class HistoryStore {
   void flip(std::size_t k) {
     delta_t_[k] = -delta_t_[k];
     if (spring_) m_roll_[k] = -m_roll_[k];
-  }
-  /// Appends `from`'s slot k, or a zero history for k < 0.
-  void push_back(const HistoryStore& from, std::ptrdiff_t k) {
-    delta_t_.push_back(k < 0 ? Vec3::Zero() : from.delta_t_[k]);
-    if (spring_) m_roll_.push_back(k < 0 ? Vec3::Zero() : from.m_roll_[k]);
   }
   /// Slots [dst, dst + n) = `from`'s [src, src + n) (same spring setting).
   void copy(const HistoryStore& from, std::size_t src, std::size_t dst, std::size_t n) {

@@ -67,10 +67,11 @@ TEST(SpatialOrder, HistoryStoreMovesAndTurnsEachSlotWhole) {
     h.flip(1);
     EXPECT_EQ(h.get(1).delta_t, -a.delta_t);
     EXPECT_EQ(h.get(1).m_roll, -m_a);
-    HistoryStore merged;
+    HistoryStore merged;  // as the rebuild's merge fills it: a surviving pair, then a new one
     merged.keep_spring_torque(spring);
-    merged.push_back(h, 1);
-    merged.push_back(h, -1);  // a new pair
+    merged.resize(2);
+    merged.copy(h, 1, 0, 1);
+    merged.reset(1);
     ASSERT_EQ(merged.size(), 2u);
     EXPECT_EQ(merged.get(0).delta_t, -a.delta_t);
     EXPECT_EQ(merged.get(1).delta_t, Vec3::Zero());
