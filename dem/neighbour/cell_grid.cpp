@@ -13,10 +13,11 @@ namespace demcal::dem {
 namespace {
 
 // Half stencil: each cell against itself and its 13 "forward" neighbours, so every pair of
-// cells is visited once; the list is sorted afterwards to fix the contact order.
-constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
-                                 {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
-                                 {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+// cells is visited once; the list is sorted afterwards to fix the contact order. Cells are
+// stored x fastest, so a row of three cells along x lies contiguously in the items: the
+// forward neighbours are the next cell in the row (taken with the cell's own items) and four
+// whole rows (dy, dz) of x − 1 .. x + 1: five ranges of items per item instead of fourteen.
+constexpr int kForwardRows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
 
 /// Sorts pairs (i, j), 0 <= i < j < n, by (i, j): a counting sort on i (one count per sphere,
 /// so linear in pairs + spheres), then each sphere's few partners by insertion. `scratch` and
@@ -113,14 +114,21 @@ void CellGrid::search_cell(int c, double skin, std::vector<std::pair<int, int>>&
     }
   };
   const int cx = c % nx_, cy = (c / nx_) % ny_, cz = c / (nx_ * ny_);
-  for (int a = a0; a < a1; ++a) test_range(a, a + 1, a1);
-  for (const auto& o : kForward) {
-    const int x = cx + o[0], y = cy + o[1], z = cz + o[2];
-    if (x < 0 || x >= nx_ || y < 0 || y >= ny_ || z >= nz_) continue;
-    const int c2 = (z * ny_ + y) * nx_ + x;
-    const int b0 = cell_start_[c2], b1 = cell_start_[c2 + 1];
+  // The cell's own items after a, with the next cell's in the row.
+  const int own_end = cx + 1 < nx_ ? cell_start_[c + 2] : a1;
+  int row_begin[4], row_end[4], rows = 0;
+  for (const auto& o : kForwardRows) {
+    const int y = cy + o[0], z = cz + o[1];
+    if (y < 0 || y >= ny_ || z >= nz_) continue;
+    const int first = (z * ny_ + y) * nx_ + std::max(cx - 1, 0), last = (z * ny_ + y) * nx_ + std::min(cx + 1, nx_ - 1);
+    const int b0 = cell_start_[first], b1 = cell_start_[last + 1];
     if (b0 == b1) continue;
-    for (int a = a0; a < a1; ++a) test_range(a, b0, b1);
+    row_begin[rows] = b0;
+    row_end[rows++] = b1;
+  }
+  for (int a = a0; a < a1; ++a) {
+    test_range(a, a + 1, own_end);
+    for (int k = 0; k < rows; ++k) test_range(a, row_begin[k], row_end[k]);
   }
 }
 
