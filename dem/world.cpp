@@ -735,6 +735,12 @@ void World::index_body_pairs() {
         pair_slot_side_[p] = side;
       }
     }
+    team_interface_.clear();
+    for (int t = 1; t < nt; ++t) {
+      for (int b = team_body_cut_[t]; b < team_body_cut_[t + 1]; ++b) {
+        if (body_share_[b] >= 0 && body_share_[b] < t) team_interface_.push_back({b, t});
+      }
+    }
   }
   body_pair_begin_.assign(static_cast<size_t>(nb) + 1, 0);
   for (int p = 0; p < np; ++p) {
@@ -747,6 +753,31 @@ void World::index_body_pairs() {
   for (int p = 0; p < np; ++p) {
     if (summed(p, 0)) body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].first]]++] = 2 * p;
     if (summed(p, 1)) body_pair_[body_pair_fill_[sub_body_[pair_ij_[p].second]]++] = 2 * p + 1;
+  }
+}
+
+void World::prefetch_interface() const {
+  // This thread's bodies that an earlier share's pairs read and add onto (their lines then sit
+  // in the other core's cache): the lines of those bodies that the kick and drift writes, asked
+  // for writing all at once before it, so that they cross between the cores together instead of
+  // one at a time as the stores reach them (docs/BENCHMARKS.md §19).
+  const int t = omp_get_thread_num();
+  auto write = [](const void* p) {
+#if defined(__x86_64__) || defined(__i386__)
+    asm volatile("prefetchw %0" : : "m"(*static_cast<const char*>(p)));  // a no-op where the processor lacks it
+#else
+    __builtin_prefetch(p, 1);
+#endif
+  };
+  for (const InterfaceBody& e : team_interface_) {
+    if (e.owner != t) continue;
+    const int b = e.body;
+    write(&x_[b]);
+    write(&v_[b]);
+    write(&w_[b]);
+    write(&f_[b]);
+    write(&tau_[b]);
+    write(&sub_x_[sub_begin_[b]]);
   }
 }
 
@@ -1123,6 +1154,7 @@ void World::step_team(std::exception_ptr& error, bool walls_for_next) {
   // nothing reads the clock or the walls until the next step's first barrier, so the master
   // advances them there while the team sums its bodies (and a thread that is done may start
   // the next step's kick and drift: its own bodies only).
+  if (team_adds_) prefetch_interface();
   update_neighbours_team(kick_and_drift(true, team_adds_), error);
   if (error) return;  // set in the single construct, seen by every thread after its barrier
   pair_forces();

@@ -298,6 +298,11 @@ class World {
   std::vector<char> pair_slot_side_;      // team_adds_: per pair, bit 0 / 1: the i / j side goes to the result slot
   std::vector<int> body_share_;           // team_adds_, scratch of index_body_pairs: per body, the first share with a pair of it
   std::vector<int> team_body_cut_, team_pair_cut_;  // threads > 1: share t's first body and pair, t = 0..threads
+  struct InterfaceBody {  // team_adds_: a body that a share before its own has pairs of
+    int body, owner;       // its slot, its share
+  };
+  std::vector<InterfaceBody> team_interface_;  // made by index_body_pairs, in slot order
+  void prefetch_interface() const;  // this thread's interface bodies' lines, for the kick and drift
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
   bool walls_past_skin_ = false;          // move_walls: a wall moved > skin/2 since the last build
   bool rebuild_failed_ = false;           // a shared part of the rebuild ran out of memory
