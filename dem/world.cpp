@@ -310,6 +310,7 @@ void World::finalize() {
   results_in_slots_ = def_.threads > 1 || (pair_lanes_ && !lanes_all_);
   team_adds_ = def_.threads > 1 && pair_lanes_ && lanes_all_;
   if (results_in_slots_) pair_result_.reserve(capacity);
+  if (team_adds_) team_interface_.reserve(static_cast<size_t>(n_bodies()));
   if (pair_lanes_) lane_pairs_.reserve(capacity + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
   for (int b = 0; b < n_bodies(); ++b) {
@@ -777,7 +778,7 @@ void World::prefetch_interface() const {
     write(&w_[b]);
     write(&f_[b]);
     write(&tau_[b]);
-    write(&sub_x_[sub_begin_[b]]);
+    for (int k = sub_begin_[b]; k < sub_begin_[b + 1]; ++k) write(&sub_x_[k]);
   }
 }
 

@@ -120,8 +120,8 @@ void CellGrid::search_cell(int c, double skin, std::vector<std::pair<int, int>>&
   for (const auto& o : kForwardRows) {
     const int y = cy + o[0], z = cz + o[1];
     if (y < 0 || y >= ny_ || z >= nz_) continue;
-    const int first = (z * ny_ + y) * nx_ + std::max(cx - 1, 0), last = (z * ny_ + y) * nx_ + std::min(cx + 1, nx_ - 1);
-    const int b0 = cell_start_[first], b1 = cell_start_[last + 1];
+    const int row = (z * ny_ + y) * nx_;  // the row's first cell
+    const int b0 = cell_start_[row + std::max(cx - 1, 0)], b1 = cell_start_[row + std::min(cx + 1, nx_ - 1) + 1];
     if (b0 == b1) continue;
     row_begin[rows] = b0;
     row_end[rows++] = b1;

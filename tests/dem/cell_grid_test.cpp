@@ -45,6 +45,28 @@ TEST(CellGrid, MatchesBruteForce) {
   }
 }
 
+// Without a far-flung sphere the cells are the interaction distance wide, and the search's
+// rows of three cells meet every face of the grid: grids one cell thick along each axis in
+// turn, and a block many cells wide, each against the all-pairs reference.
+TEST(CellGrid, MatchesBruteForceAtEveryFaceOfTheGrid) {
+  const Vec3 boxes[] = {{0.004, 0.1, 0.1}, {0.1, 0.004, 0.1}, {0.1, 0.1, 0.004}, {0.08, 0.06, 0.05}};
+  for (const Vec3& box : boxes) {
+    Rng rng(7);
+    Spheres s;
+    for (int i = 0; i < 1200; ++i) {
+      s.pos.emplace_back(rng.uniform(0, box.x()), rng.uniform(0, box.y()), rng.uniform(0, box.z()));
+      s.radius.push_back(rng.uniform(0.001, 0.003));
+      s.body.push_back(i);
+    }
+    CellGrid grid;
+    std::vector<std::pair<int, int>> got;
+    grid.find_pairs(s.pos, s.radius, s.body, 0.0005, got);
+    const auto want = brute_force_pairs(s.pos, s.radius, s.body, 0.0005);
+    EXPECT_EQ(got, want) << "box " << box.transpose();
+    EXPECT_GT(want.size(), 100u);
+  }
+}
+
 // Called by every thread of a team (as the step's neighbour rebuild does), the search shares
 // the cells out and merges what each thread found: the same sorted list as the brute force, at
 // every team size, twice in a row (the per-thread lists are reused). Enough spheres that every
