@@ -13,6 +13,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(DEMCAL_WERROR "Treat warnings as errors" OFF)
 option(DEMCAL_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(DEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+# A team's step phases timed per thread, the running averages printed to stderr every 20,000
+# steps (bench/team_phases.sh); off in every other build: two clock reads per phase.
+option(DEMCAL_PHASE_TIMES "Time a team's step phases per thread" OFF)
+if(DEMCAL_PHASE_TIMES)
+  add_compile_definitions(DEMCAL_PHASE_TIMES=1)
+endif()
 
 include(cmake/deps.cmake)
 include(cmake/warnings.cmake)

@@ -3,6 +3,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#ifdef DEMCAL_PHASE_TIMES
+#include <chrono>
+#include <cstdio>
+#endif
 #include <climits>
 #include <cmath>
 #include <cstring>
@@ -313,6 +317,9 @@ void World::finalize() {
   if (team_adds_) team_interface_.reserve(static_cast<size_t>(n_bodies()));
   if (pair_lanes_) lane_pairs_.reserve(capacity + lanes::kWidth * static_cast<size_t>(std::max(def_.threads, 1)));
   if (def_.threads > 1) moved_by_thread_.assign(static_cast<size_t>(def_.threads), 0);
+#ifdef DEMCAL_PHASE_TIMES
+  phase_times_.assign(static_cast<size_t>(std::max(def_.threads, 1)), PhaseTimes{});
+#endif
   for (int b = 0; b < n_bodies(); ++b) {
     if (single_sphere_[b]) {
       sub_x_[sub_begin_[b]] = x_[b];  // as kick_and_drift sets it: the body's position to the bit
@@ -1155,11 +1162,28 @@ void World::step_team(std::exception_ptr& error, bool walls_for_next) {
   // nothing reads the clock or the walls until the next step's first barrier, so the master
   // advances them there while the team sums its bodies (and a thread that is done may start
   // the next step's kick and drift: its own bodies only).
+#ifdef DEMCAL_PHASE_TIMES
+  // bench/team_phases.sh: the time from mark to mark, per thread.
+  PhaseTimes& times = phase_times_[static_cast<size_t>(omp_get_thread_num())];
+  auto last = std::chrono::steady_clock::now();
+  auto mark = [&](int phase) {
+    const auto now = std::chrono::steady_clock::now();
+    times.ns[phase] += std::chrono::duration<double, std::nano>(now - last).count();
+    last = now;
+  };
+#else
+  auto mark = [](int) {};
+#endif
   if (team_adds_) prefetch_interface();
-  update_neighbours_team(kick_and_drift(true, team_adds_), error);
+  const bool moved = kick_and_drift(true, team_adds_);
+  mark(0);
+  update_neighbours_team(moved, error);
+  mark(1);
   if (error) return;  // set in the single construct, seen by every thread after its barrier
   pair_forces();
+  mark(2);
   wall_forces();  // ends with a barrier
+  mark(3);
 #pragma omp master
   {
     time_ += dt_;
@@ -1167,6 +1191,18 @@ void World::step_team(std::exception_ptr& error, bool walls_for_next) {
     if (walls_for_next) move_walls();
   }
   gather_forces(true);
+  mark(4);
+#ifdef DEMCAL_PHASE_TIMES
+  if (++times.steps % 20000 == 0) {
+    const TeamShare s = team_share();
+    const double n = static_cast<double>(times.steps);
+    std::fprintf(stderr,
+                 "team phases: thread %d, %d bodies, %d listed pairs, ns per step: kick and drift %.0f, skin barrier %.0f, "
+                 "pairs %.0f, walls %.0f, sum %.0f (%lld steps)\n",
+                 omp_get_thread_num(), s.b1 - s.b0, s.p1 - s.p0, times.ns[0] / n, times.ns[1] / n, times.ns[2] / n,
+                 times.ns[3] / n, times.ns[4] / n, static_cast<long long>(times.steps));
+  }
+#endif
 }
 
 void World::run_team(std::int64_t count) {

@@ -304,6 +304,14 @@ class World {
   std::vector<InterfaceBody> team_interface_;  // made by index_body_pairs, in slot order
   void prefetch_interface() const;  // this thread's interface bodies' lines, for the kick and drift
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
+#ifdef DEMCAL_PHASE_TIMES
+  struct PhaseTimes {  // one thread's time in each phase of a team's steps (unit: ns), summed
+    double ns[5] = {0, 0, 0, 0, 0};  // kick and drift, skin barrier (and rebuild), pairs, walls (and their barrier), sum and half kick
+    std::int64_t steps = 0;
+    char pad[64];                    // threads' slots on lines of their own
+  };
+  std::vector<PhaseTimes> phase_times_;
+#endif
   bool walls_past_skin_ = false;          // move_walls: a wall moved > skin/2 since the last build
   bool rebuild_failed_ = false;           // a shared part of the rebuild ran out of memory
   CellGrid grid_;
