@@ -3,26 +3,33 @@
 the bodies and pairs at the split (docs/BENCHMARKS.md §18).
 
 demcal keeps the bodies in the Morton order of their cells (World::sort_storage: cells of
-2 r_max + skin, skin = r_min / 2) and gives each of two threads one half of that order. A pair
-is listed when its gap is below the skin; a pair across the halves is one whose bodies belong
-to different threads, and a body at the interface is one with such a pair.
+2 r_max + skin, skin = r_min / 2) and gives each of two threads a contiguous part of that
+order; this script splits it in halves by count (the team balances the step's cost instead,
+World::cut_team: 396 / 449 of the peer pile's 845 bodies, near enough for the interface's
+size). A pair is listed when its gap is below the skin; a pair across the halves is one whose
+bodies belong to different threads, and a body at the interface is one with such a pair.
 
-  bench/interface_size.py FILE...   a demcal/LAMMPS dump (final.dump: id type mol radius x y z ...)
-                                    or a LAMMPS data file (init.data: id type diameter density x y z)
+  bench/interface_size.py FILE...   a demcal/LAMMPS dump (final.dump, columns named in its
+                                    ITEM: ATOMS line) or a LAMMPS data file (init.data: id type
+                                    diameter density x y z)
 
 Prints one line per file. Needs numpy.
 """
+import os
 import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "peer", "decks"))
+from analyze_pile import read_dump  # noqa: E402  (the peer decks' dump reader)
+
 
 def load(path):
+    """Radii and centres of a dump or a LAMMPS data file."""
+    if any(l.startswith("ITEM: ATOMS") for l in open(path)):
+        a = read_dump(path)
+        return a["radius"], np.column_stack([a["x"], a["y"], a["z"]])
     lines = open(path).read().split("\n")
-    if any(l.startswith("ITEM: ATOMS") for l in lines):  # dump: radius in column 3
-        start = next(k for k, l in enumerate(lines) if l.startswith("ITEM: ATOMS")) + 1
-        a = np.array([[float(t) for t in l.split()] for l in lines[start:] if l.strip()])
-        return a[:, 3], a[:, 4:7]
     start = next(k for k, l in enumerate(lines) if l.strip() == "Atoms") + 1  # data: diameter in column 2
     rows = [l.split() for l in lines[start:] if l.strip()]
     a = np.array([[float(t) for t in r[:7]] for r in rows if len(r) >= 7])
@@ -46,7 +53,7 @@ def main(paths):
         order = np.lexsort((np.arange(n), key))
         slot = np.empty(n, dtype=int)
         slot[order] = np.arange(n)
-        second = slot >= (n + 1) // 2  # the second thread's bodies (a static schedule gives the first ceil(n/2))
+        second = slot >= (n + 1) // 2  # the second thread's bodies: the halves by count
         i, j = np.triu_indices(n, 1)
         gap = np.linalg.norm(x[i] - x[j], axis=1) - (r[i] + r[j])
         listed = gap < skin

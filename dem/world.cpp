@@ -690,6 +690,39 @@ void World::rebuild_neighbours() {
 #pragma omp barrier
 }
 
+void World::cut_team() {
+  const int nb = n_bodies(), np = static_cast<int>(pair_ij_.size());
+  const int nt = std::max(def_.threads, 1);
+  // The team's cut (team_share): every phase gives a thread the same bodies, and the list's
+  // pairs of those bodies as i (the list is in i order), so that the pairs a thread computes
+  // are mostly its own bodies' and the lines it reads and writes stay in its core's caches.
+  // The cut balances the step's cost as one thread's profile shares it out (docs/BENCHMARKS.md
+  // §18): a listed pair's test 1, a touching pair's law 8 more (the flags of the last step:
+  // the merge kept them), a body's kick, drift and walls 8.
+  constexpr std::int64_t kListed = 1, kTouching = 8, kBody = 8;
+  auto pair_cost = [&](int p) { return kListed + (pair_touch_[p] ? kTouching : 0); };
+  std::vector<int>& own = body_pair_fill_;  // scratch: own[b] = the first pair of body b as i
+  own.assign(static_cast<size_t>(nb) + 1, 0);
+  for (const auto& ij : pair_ij_) ++own[sub_body_[ij.first] + 1];
+  for (int b = 0; b < nb; ++b) own[b + 1] += own[b];
+  std::int64_t total = kBody * nb;
+  for (int p = 0; p < np; ++p) total += pair_cost(p);
+  team_body_cut_.assign(static_cast<size_t>(nt) + 1, nb);
+  team_pair_cut_.assign(static_cast<size_t>(nt) + 1, np);
+  team_body_cut_[0] = team_pair_cut_[0] = 0;
+  std::int64_t cost = 0;  // of the bodies before `next` and their pairs
+  int next = 0;
+  for (int k = 1; k < nt; ++k) {
+    const std::int64_t target = total * k / nt;
+    for (; next < nb && cost < target; ++next) {
+      cost += kBody;
+      for (int p = own[next]; p < own[next + 1]; ++p) cost += pair_cost(p);
+    }
+    team_body_cut_[k] = next;
+    team_pair_cut_[k] = own[next];
+  }
+}
+
 void World::index_body_pairs() {
   // Each body's pairs in pair order, tagged with its side: p * 2 (i) or p * 2 + 1 (j) — all of
   // them, or with team_adds_ only those it sums from the result slots. There a side of a pair
@@ -700,33 +733,7 @@ void World::index_body_pairs() {
   // the one thread's order of additions again. Only bodies at a cut between shares have any.
   const int nb = n_bodies(), np = static_cast<int>(pair_ij_.size());
   const int nt = std::max(def_.threads, 1);
-  // The team's cut (team_share): every phase gives a thread the same bodies, and the list's
-  // pairs of those bodies as i (the list is in i order), so that the pairs a thread computes
-  // are mostly its own bodies' and the lines it reads and writes stay in its core's caches.
-  // The cut balances the step's cost as one thread's profile shares it out (docs/BENCHMARKS.md
-  // §18): a listed pair's test 1, a touching pair's law 8 more (the flags of the last step:
-  // the merge kept them), a body's kick, drift and walls 8.
-  constexpr std::int64_t kListed = 1, kTouching = 8, kBody = 8;
-  std::vector<int>& own = body_pair_fill_;  // scratch: own[b] = the first pair of body b as i
-  own.assign(static_cast<size_t>(nb) + 1, 0);
-  for (const auto& ij : pair_ij_) ++own[sub_body_[ij.first] + 1];
-  for (int b = 0; b < nb; ++b) own[b + 1] += own[b];
-  std::int64_t total = kBody * nb;
-  for (int p = 0; p < np; ++p) total += kListed + (pair_touch_[p] ? kTouching : 0);
-  team_body_cut_.assign(static_cast<size_t>(nt) + 1, nb);
-  team_pair_cut_.assign(static_cast<size_t>(nt) + 1, np);
-  team_body_cut_[0] = team_pair_cut_[0] = 0;
-  std::int64_t cost = 0;  // of the bodies before `next` and their pairs
-  int next = 0;
-  for (int k = 1; k < nt; ++k) {
-    const std::int64_t target = total * k / nt;
-    for (; next < nb && cost < target; ++next) {
-      cost += kBody;
-      for (int p = own[next]; p < own[next + 1]; ++p) cost += kListed + (pair_touch_[p] ? kTouching : 0);
-    }
-    team_body_cut_[k] = next;
-    team_pair_cut_[k] = own[next];
-  }
+  cut_team();
   auto summed = [&](int p, int side) { return !team_adds_ || (pair_slot_side_[p] >> side & 1); };
   if (team_adds_) {
     // Shares in order: a body's first share is the first to reach it.
@@ -746,7 +753,7 @@ void World::index_body_pairs() {
     team_interface_.clear();
     for (int t = 1; t < nt; ++t) {
       for (int b = team_body_cut_[t]; b < team_body_cut_[t + 1]; ++b) {
-        if (body_share_[b] >= 0 && body_share_[b] < t) team_interface_.push_back({b, t});
+        if (body_share_[b] >= 0 && body_share_[b] < t) team_interface_.push_back(b);
       }
     }
   }
@@ -769,7 +776,6 @@ void World::prefetch_interface() const {
   // in the other core's cache): the lines of those bodies that the kick and drift writes, asked
   // for writing all at once before it, so that they cross between the cores together instead of
   // one at a time as the stores reach them (docs/BENCHMARKS.md §19).
-  const int t = omp_get_thread_num();
   auto write = [](const void* p) {
 #if defined(__x86_64__) || defined(__i386__)
     asm volatile("prefetchw %0" : : "m"(*static_cast<const char*>(p)));  // a no-op where the processor lacks it
@@ -777,9 +783,11 @@ void World::prefetch_interface() const {
     __builtin_prefetch(p, 1);
 #endif
   };
-  for (const InterfaceBody& e : team_interface_) {
-    if (e.owner != t) continue;
-    const int b = e.body;
+  const TeamShare share = team_share();  // its bodies: a range of the list, which is in slot order
+  const auto first = std::lower_bound(team_interface_.begin(), team_interface_.end(), share.b0);
+  const auto last = std::lower_bound(first, team_interface_.end(), share.b1);
+  for (auto it = first; it != last; ++it) {
+    const int b = *it;
     write(&x_[b]);
     write(&v_[b]);
     write(&w_[b]);
@@ -912,15 +920,9 @@ void World::pair_forces() {
       pair_result_[p] = {r.force, torque_i, torque_j};
     }
   };
-  if (!pair_lanes_) {
-    if (direct) {
-      for (int p = 0; p < np; ++p) {
-        if (touching(p)) law(p);
-      }
-      return;
-    }
-#pragma omp for schedule(static) nowait
-    for (int p = 0; p < np; ++p) {
+  if (!pair_lanes_) {  // this thread's share of the list (outside a team: all of it)
+    const TeamShare share = team_share();
+    for (int p = share.p0; p < share.p1; ++p) {
       if (touching(p)) law(p);
     }
     return;

@@ -195,6 +195,7 @@ class World {
   void update_neighbours_team(bool moved, std::exception_ptr& error);  // the team decides and rebuilds together
   void rebuild_neighbours();                  // shared: wall masks, cell search, pair constants
   void index_body_pairs();                    // several threads: the team's cut, each body's pairs (or those it sums from slots), for gather_forces
+  void cut_team();                            // index_body_pairs' first part: team_body_cut_, team_pair_cut_ (scratch: body_pair_fill_)
   struct TeamShare {  // a thread's bodies [b0, b1), their sub-spheres [s0, s1), the pairs [p0, p1) of its bodies as i
     int b0, b1, s0, s1, p0, p1;
   };
@@ -298,17 +299,13 @@ class World {
   std::vector<char> pair_slot_side_;      // team_adds_: per pair, bit 0 / 1: the i / j side goes to the result slot
   std::vector<int> body_share_;           // team_adds_, scratch of index_body_pairs: per body, the first share with a pair of it
   std::vector<int> team_body_cut_, team_pair_cut_;  // threads > 1: share t's first body and pair, t = 0..threads
-  struct InterfaceBody {  // team_adds_: a body that a share before its own has pairs of
-    int body, owner;       // its slot, its share
-  };
-  std::vector<InterfaceBody> team_interface_;  // made by index_body_pairs, in slot order
+  std::vector<int> team_interface_;  // team_adds_: the bodies a share before their own has pairs of, in slot order (index_body_pairs)
   void prefetch_interface() const;  // this thread's interface bodies' lines, for the kick and drift
   std::vector<char> moved_by_thread_;     // the team's skin check, one slot per thread
 #ifdef DEMCAL_PHASE_TIMES
-  struct PhaseTimes {  // one thread's time in each phase of a team's steps (unit: ns), summed
+  struct alignas(64) PhaseTimes {  // one thread's time in each phase of a team's steps (unit: ns), summed; a line of its own
     double ns[5] = {0, 0, 0, 0, 0};  // kick and drift, skin barrier (and rebuild), pairs, walls (and their barrier), sum and half kick
     std::int64_t steps = 0;
-    char pad[64];                    // threads' slots on lines of their own
   };
   std::vector<PhaseTimes> phase_times_;
 #endif
